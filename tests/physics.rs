@@ -7,6 +7,8 @@ mod common;
 mod elements;
 #[path = "physics/faults.rs"]
 mod faults;
+#[path = "physics/harmonic.rs"]
+mod harmonic;
 #[path = "physics/integration.rs"]
 mod integration;
 #[path = "physics/statics.rs"]

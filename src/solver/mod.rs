@@ -4,5 +4,6 @@
 pub mod banded;
 pub mod blocktri;
 pub mod effective;
+pub mod harmonic;
 pub mod scheme;
 pub mod stepper;

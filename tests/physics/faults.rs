@@ -124,3 +124,143 @@ fn a_stiffer_zone_deflects_less_as_winkler_theory_predicts() {
     let far = sc.track.sleeper_x(30);
     assert!((w(&sys, far) / w(&plain, far) - 1.0).abs() < 1e-6);
 }
+
+/// The P2 force at a dipped joint against Jenkins et al. (1974).
+///
+/// Jenkins's formula solves a lumped model: the wheel (unsprung mass `Mu`, no suspension
+/// force but its static load) and one track mass `Mt` on `Kt, Ct`, rigid contact. The
+/// track here is chosen so that this model describes it: a stiff pad (1,000 MN/m, so rail
+/// and sleeper move together), a light sleeper (150 kg per rail seat) and a massless
+/// ballast layer (10 kg: the ballast is a spring, as in Jenkins's track); the vehicle's
+/// primary damper is removed and its spring made soft (100 kN/m), so the wheel carries
+/// its static load and nothing else, as Jenkins's wheel does. The joint has 3 m ramps so
+/// that the entry kink's response has died away (factor `e^(-zeta w2 a / v)`) when the
+/// wheel reaches the bottom. `Mt, Kt, Ct` come from the model's own receptance at the
+/// wheel-on-track frequency (see `trackdyn::analysis::jenkins`), not from a fit to the run.
+///
+/// Two comparisons, both on the P2 rise above the load just before the joint:
+/// 1. The model's contact force against the lumped model solved exactly (same `Mu, Mt,
+///    Kt, Ct`, same T2/8 moving average to remove the P1 ringing). Budget: the Hertz
+///    spring's compliance (Jenkins's P2 model has rigid contact; its effect is computed
+///    below from the lumped model with the Hertz spring in series, ~2%), the entry kink's
+///    remainder (computed, <0.5%), ringing left after the average (<1%) and the one-mode
+///    representation of a beam on discrete supports (second order in the distance from
+///    the matched frequency, ~zeta^2 ~ 1.5%): 5% in all.
+/// 2. Jenkins's closed form itself, which gives the track spring force `Kt z` to first
+///    order in damping: the wheel-rail force is the wheel's share `Mu / (Mu + Mt)` of the
+///    spring and damper force. The model's P2 rise must equal `share x (P2_J - P0)` within
+///    the budget of (1) plus the exactly computed difference between the formula and the
+///    lumped model's contact force (the damper term and the `O(zeta^2)` remainder).
+#[test]
+fn dipped_joint_p2_against_jenkins() {
+    use trackdyn::analysis::jenkins::{smoothed_peak, EquivalentTrack, JointCrossing};
+    use trackdyn::fem::assembly::TrackSystem;
+    use trackdyn::units::Q;
+    let (joint, half_length, angle) = (50.1, 3.0, 0.01);
+    let defect = format!(
+        "track.defects=[{{kind = \"dipped-joint\", position = \"{joint} m\", total_angle = \"{} mrad\", half_length = \"{half_length} m\"}}]",
+        angle * 1e3
+    );
+    let sc = scenario_file(
+        "scenarios/dipped-joint.toml",
+        &[
+            &defect,
+            "pad.stiffness=1000 MN/m",
+            "sleeper.mass=150 kg",
+            "ballast.mass=10 kg",
+            "train.vehicle.primary_damping=0 kN*s/m",
+            "train.vehicle.primary_stiffness=100 kN/m",
+            // The leading wheel starts at 23 m and reaches the joint at 1.355 s.
+            "solver.duration=1.42 s",
+        ],
+    );
+    let trackdyn::model::Loading::Vehicle(v) = &sc.loading else {
+        unreachable!()
+    };
+    let sys = TrackSystem::assemble(&sc.track);
+    let mu = v.model.params.wheel_mass;
+    let p0 = v.model.static_wheel_loads()[0];
+    let speed = v.speed.value();
+    let eq = EquivalentTrack::at_wheel(&sys, joint, mu, None).unwrap();
+    let kh = v.contact.linearised_at(p0);
+    let eq_hertz = EquivalentTrack::at_wheel(&sys, joint, mu, Some(Q::si(kh))).unwrap();
+    let crossing = JointCrossing {
+        static_load: Q::si(p0),
+        total_angle: angle,
+        speed,
+        unsprung: mu,
+    };
+    let zeta = eq.damping_ratio(mu);
+    let lumped = crossing.lumped(&eq);
+    let period = lumped.period();
+    let window = period / 8.0;
+
+    let (_, rec) = run(&sc);
+    let dt = sc.solver.time_step;
+    let k0 = rec.wheels.iter().position(|w| w[0].x >= joint).unwrap();
+    let force: Vec<f64> = rec.wheels.iter().map(|w| w[0].force).collect();
+    let n_win = (window / dt).round() as usize;
+    let before = force[k0 - n_win..k0].iter().sum::<f64>() / n_win as f64;
+    let after = &force[k0..];
+    // P1: the largest force within T2/8 of the joint; its ringing ends at the first trough.
+    let i1 = (0..n_win)
+        .max_by(|a, b| after[*a].total_cmp(&after[*b]))
+        .unwrap();
+    let mut trough = i1;
+    while after[trough + 1] < after[trough] {
+        trough += 1;
+    }
+    let from = trough as f64 * dt + 0.5 * window;
+    let to = 0.5 * period;
+    let (t_model, p2_model) = smoothed_peak(after, dt, window, from, to).expect("model P2 hump");
+    let sampled = |l: &trackdyn::analysis::jenkins::LumpedJoint| -> Vec<f64> {
+        (0..after.len())
+            .map(|i| l.contact_force_at(i as f64 * dt))
+            .collect()
+    };
+    let (_, p2_lumped) = smoothed_peak(&sampled(&lumped), dt, window, from, to).unwrap();
+    let (_, p2_hertz) =
+        smoothed_peak(&sampled(&crossing.lumped(&eq_hertz)), dt, window, from, to).unwrap();
+
+    let rise_model = p2_model - before;
+    let rise_lumped = p2_lumped - p0;
+    let hertz_effect = ((p2_hertz - p0) / rise_lumped - 1.0).abs();
+    let entry = 0.5 * (-zeta * std::f64::consts::TAU * eq.frequency_hz * half_length / speed).exp();
+    let budget = hertz_effect + entry + 0.01 + 1.5 * zeta * zeta;
+    let jenkins = crossing.jenkins_p2(&eq);
+    let share = lumped.wheel_share();
+    let rise_jenkins = share * (jenkins - p0);
+    let formula_gap = ((lumped.contact_force_peak() - p0) / rise_jenkins - 1.0).abs();
+    eprintln!(
+        "equivalent track at {:.1} Hz: Mt {:.0} kg, Kt {:.1} MN/m, Ct {:.1} kN s/m, zeta {zeta:.3}; wheel share {share:.3}",
+        eq.frequency_hz,
+        eq.mass.value(),
+        eq.stiffness.value() / 1e6,
+        eq.damping.value() / 1e3
+    );
+    eprintln!(
+        "P0 {:.2} kN, before the joint {:.2} kN; P1 {:.1} kN; P2 model {:.2} kN at {:.1} ms, lumped {:.2} kN, Jenkins {:.2} kN (x share: rise {:.2} kN)",
+        p0 / 1e3,
+        before / 1e3,
+        after[i1] / 1e3,
+        p2_model / 1e3,
+        t_model * 1e3,
+        p2_lumped / 1e3,
+        jenkins / 1e3,
+        rise_jenkins / 1e3
+    );
+    eprintln!(
+        "rises: model {:.2} kN, lumped {:.2} kN ({:+.2}%, budget {:.2}% = Hertz {:.2}% + entry {:.2}% + ringing 1% + one-mode {:.2}%); vs Jenkins x share {:+.2}% (budget {:.2}%)",
+        rise_model / 1e3,
+        rise_lumped / 1e3,
+        100.0 * (rise_model / rise_lumped - 1.0),
+        100.0 * budget,
+        100.0 * hertz_effect,
+        100.0 * entry,
+        150.0 * zeta * zeta,
+        100.0 * (rise_model / rise_jenkins - 1.0),
+        100.0 * (budget + formula_gap)
+    );
+    assert!((rise_model / rise_lumped - 1.0).abs() <= budget);
+    assert!((rise_model / rise_jenkins - 1.0).abs() <= budget + formula_gap);
+}

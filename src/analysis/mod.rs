@@ -3,6 +3,8 @@
 //! the time stepper; eigenvalues come from Sturm counts (Sylvester's law of inertia) and
 //! bisection, so they are exact to the bisection tolerance and need no dense matrices.
 
+pub mod jenkins;
+
 use crate::fem::assembly::TrackSystem;
 use crate::model::track::Rayleigh;
 use crate::solver::effective::{Combination, EffectiveSolver};

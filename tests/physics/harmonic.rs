@@ -1,0 +1,102 @@
+//! The harmonic solve (point receptance) against the static solve and against the time
+//! integrator driven to a steady harmonic state: two independent routes to the same
+//! steady vibration.
+
+use super::common::paper;
+use trackdyn::analysis::{point_load, rail_value_at, static_deflection};
+use trackdyn::fem::assembly::TrackSystem;
+use trackdyn::solver::harmonic::point_receptance;
+use trackdyn::solver::scheme::Method;
+use trackdyn::solver::stepper::{State, TrackStepper};
+
+/// Mid-bay between sleepers 82 and 83 of the paper track, m.
+const X: f64 = 50.1;
+
+/// At zero frequency the receptance is the static flexibility `u(x) / F`, real, to
+/// round-off (both solves are exact factorisations of the same matrix).
+#[test]
+fn static_limit_is_the_static_flexibility() {
+    let sys = TrackSystem::assemble(&paper(&[]).track);
+    let u = static_deflection(&sys, &[point_load(&sys, X, 1.0).unwrap()]).unwrap();
+    let flex = rail_value_at(&sys, &u, X).unwrap();
+    let r = point_receptance(&sys, X, 0.0).unwrap().unwrap();
+    eprintln!("static flexibility {flex:.6e} m/N, receptance at 0 Hz {r:.6e}");
+    assert!((r.re / flex - 1.0).abs() < 1e-12 && r.im == 0.0);
+}
+
+/// A force `F0 sin(w t)` at x, integrated with Newmark's average acceleration from rest:
+/// once the start-up transient has died away the rail at x moves as
+/// `F0 (Re a sin(w t) + Im a cos(w t))`, `a` the receptance. The transient's slowest decay
+/// is the lightly damped support mode (~35 Hz, zeta ~0.1, time constant ~0.05 s), so after
+/// 0.5 s it is below e^-10 of its start. With dt = 20 us the scheme's frequency error
+/// `(w dt)^2 / 12` is below 5e-5 at 200 Hz, amplified at most ~10x near the support
+/// resonance, so the fitted amplitude and phase must agree with the harmonic solve to
+/// 0.1% of |a|; a wrong sign of the damping term or a missing support DOF would be off
+/// by tens of percent.
+#[test]
+fn receptance_matches_the_steady_state_of_the_time_integration() {
+    let sys = TrackSystem::assemble(&paper(&[]).track);
+    let dt = 2e-5;
+    let method = Method::Newmark {
+        beta: 0.25,
+        gamma: 0.5,
+    };
+    let mut stepper = TrackStepper::new(&sys, &method, dt).unwrap();
+    let unit = point_load(&sys, X, 1.0).unwrap();
+    for f_hz in [20.0, 45.0, 200.0] {
+        let w = std::f64::consts::TAU * f_hz;
+        let f0 = 1e5;
+        let load = |t: f64| {
+            let mut l = unit;
+            l.force = f0 * (w * t).sin();
+            [l]
+        };
+        let mut s = State::at_rest(sys.dofs());
+        let settle = (0.5 / dt) as u64;
+        // Project over a whole number of periods (10) after settling.
+        let periods = 10.0;
+        let n_fit = (periods / f_hz / dt).round() as u64;
+        let (mut a, mut b, mut ss, mut cc, mut sc) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for n in 0..settle + n_fit {
+            let t0 = n as f64 * dt;
+            stepper.solve_free(&s, &load(t0), &load(t0 + dt));
+            assert!(stepper.finish(&mut s));
+            if n + 1 > settle {
+                let t = s.t;
+                let u = rail_value_at(&sys, &s.u, X).unwrap();
+                let (si, co) = (w * t).sin_cos();
+                a += u * si;
+                b += u * co;
+                ss += si * si;
+                cc += co * co;
+                sc += si * co;
+            }
+        }
+        // Least squares for u = p sin + q cos.
+        let det = ss * cc - sc * sc;
+        let p = (a * cc - b * sc) / det;
+        let q = (b * ss - a * sc) / det;
+        let r = point_receptance(&sys, X, w).unwrap().unwrap() * f0;
+        let err = ((p - r.re).powi(2) + (q - r.im).powi(2)).sqrt() / r.norm();
+        eprintln!(
+            "{f_hz} Hz: time domain ({p:.4e}, {q:.4e}) m, harmonic ({:.4e}, {:.4e}) m, error {err:.2e}",
+            r.re, r.im
+        );
+        assert!(err < 1e-3, "{f_hz} Hz: {err}");
+    }
+}
+
+/// Symmetry: the paper track is symmetric about its middle, so points mirrored about it
+/// have the same receptance (to round-off of the two-ended factorisation).
+#[test]
+fn receptance_is_symmetric_about_mid_track() {
+    let sys = TrackSystem::assemble(&paper(&[]).track);
+    let l = sys.mesh.length();
+    for x in [10.3, 33.0] {
+        let w = std::f64::consts::TAU * 80.0;
+        let a = point_receptance(&sys, x, w).unwrap().unwrap();
+        let b = point_receptance(&sys, l - x, w).unwrap().unwrap();
+        assert!((a - b).norm() < 1e-9 * a.norm(), "{x}: {a} vs {b}");
+    }
+    assert!(point_receptance(&sys, l + 1.0, 1.0).is_none());
+}
