@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::analysis::jenkins::{self, JenkinsEstimate, MeasuredJoint};
 use crate::fem::assembly::TrackSystem;
 use crate::record::{Frame, Kinematics, RunInfo};
 
@@ -185,6 +186,62 @@ pub struct HangingSummary {
     pub force_max_at_s: Option<f64>,
 }
 
+/// A dipped joint over the run (vehicle mode): the P1 and P2 each wheel met there and
+/// Jenkins et al.'s estimate for the same wheel and track.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JointSummary {
+    /// Position of the joint (bottom of the V), m.
+    pub x_m: f64,
+    /// Total angle `2 alpha`, rad.
+    pub total_angle_rad: f64,
+    /// Ramp length on each side, m.
+    pub half_length_m: f64,
+    /// Jenkins's estimate with the track's equivalent parameters at the joint; null if they
+    /// could not be found (then `jenkins_unavailable` says why).
+    pub jenkins: Option<JenkinsEstimate>,
+    /// Why there is no estimate.
+    pub jenkins_unavailable: Option<String>,
+    /// Per wheel (0 leading): P1 and P2 from its contact force; null if the wheel did not
+    /// pass the joint and T2/2 beyond it during the run.
+    pub wheels: Vec<Option<MeasuredJoint>>,
+}
+
+impl JointSummary {
+    /// Lines for a terminal.
+    pub fn human(&self) -> String {
+        let mut s = format!(
+            "dipped joint at x = {:.2} m ({:.1} mrad, {:.2} m ramps):\n",
+            self.x_m,
+            self.total_angle_rad * 1e3,
+            self.half_length_m
+        );
+        for (k, m) in self.wheels.iter().enumerate() {
+            if let Some(m) = m {
+                s += &format!(
+                    "  wheel {k}: before {:.1} kN, P1 {:.1} kN (+{:.2} ms), largest after the P1 ringing {:.1} kN (+{:.2} ms), ",
+                    m.before_n / 1e3,
+                    m.p1_n / 1e3,
+                    m.p1_after_s * 1e3,
+                    m.post_p1_max_n / 1e3,
+                    m.post_p1_max_after_s * 1e3,
+                );
+                s += &match (m.p2_n, m.p2_after_s) {
+                    (Some(p), Some(t)) => {
+                        format!("P2 {:.1} kN (+{:.2} ms, T2/8 mean)\n", p / 1e3, t * 1e3)
+                    }
+                    _ => "no P2 hump distinct from the P1 ringing\n".into(),
+                };
+            }
+        }
+        match (&self.jenkins, &self.jenkins_unavailable) {
+            (Some(e), _) => s += &e.human(),
+            (None, Some(why)) => s += &format!("  Jenkins estimate unavailable: {why}\n"),
+            (None, None) => {}
+        }
+        s
+    }
+}
+
 /// The result of a run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
@@ -220,6 +277,9 @@ pub struct Summary {
     pub vehicle: Option<VehicleSummary>,
     /// Hanging sleepers (empty if none).
     pub hanging: Vec<HangingSummary>,
+    /// Dipped joints (vehicle mode; empty if none).
+    #[serde(default)]
+    pub joints: Vec<JointSummary>,
     /// How each block was obtained.
     pub definitions: Definitions,
 }
@@ -235,6 +295,9 @@ pub struct Definitions {
     pub midspan: String,
     /// `wheels`.
     pub wheels: String,
+    /// `joints`.
+    #[serde(default)]
+    pub joints: String,
 }
 
 impl Default for Definitions {
@@ -244,6 +307,7 @@ impl Default for Definitions {
             peaks: "max |value| over every node (rail: vertical DOF of each node) and every time step, t = 0 included".into(),
             midspan: "max |value| over the run at the sleeper nearest the middle of the track (the left one on a tie); rail values at that sleeper's x; by_nearest_wheel[k]: the same over the times when wheel k was the wheel nearest that sleeper".into(),
             wheels: format!("max |sum N_i(x_w) q_i| of the Hermite-interpolated nodal displacement, velocity and acceleration at the wheel's position x_w, over the time the wheel is at least {WHEEL_END_CLEARANCE_M} m from both ends; contact force extremes over the time the wheel is on the track"),
+            joints: "per dipped joint: jenkins = Jenkins et al. (1974) P2 = P0 + 2 alpha v sqrt(Mu/(Mu+Mt)) (1 - pi Ct/(4 sqrt(Kt (Mu+Mt)))) sqrt(Kt Mu) with Mt, Kt, Ct the single mass-spring-dashpot matching the track's point dynamic stiffness at the joint in value and slope at the wheel-on-track frequency (Re D(w2) = Mu w2^2); p2_contact_n the same lumped model solved exactly for the wheel-rail force; one_mode_error above ~0.1 means the track is not that lumped model. wheels[k]: before_n the mean contact force over T2/8 before the joint, p1_n the largest within T2/8 after it, post_p1_max_n the largest from the first trough after P1 to T2/2, p2_n the peak of the force smoothed with a Gaussian of sigma T2/24 (kernel cut at 3 sigma), searched from 3 sigma after P1 to T2/2 (null when it has no interior peak: no distinct P2 hump), T2 = period_s".into(),
         }
     }
 }
@@ -264,6 +328,75 @@ pub struct PeakTracker {
     /// Vehicle DOF extremes in DOF order (the summary's map is built from them at the end).
     vehicle_dofs: Vec<DofPeaks>,
     hanging: Vec<HangingSummary>,
+    joints: Vec<JointTracker>,
+}
+
+/// The contact force histories of every wheel around one dipped joint.
+#[derive(Debug, Clone)]
+struct JointTracker {
+    summary: JointSummary,
+    /// T2, s (0 without an estimate: nothing is kept).
+    period: f64,
+    /// Samples kept before the joint, and from it on.
+    n_before: usize,
+    n_after: usize,
+    before: Vec<std::collections::VecDeque<f64>>,
+    after: Vec<Vec<f64>>,
+}
+
+impl JointTracker {
+    fn new(
+        info: &RunInfo,
+        joint: &crate::model::irregularity::DippedJoint,
+        est: Result<JenkinsEstimate, String>,
+    ) -> Self {
+        let period = est.as_ref().map_or(0.0, |e| e.period_s);
+        let wheels = info.wheel_offsets.len();
+        JointTracker {
+            summary: JointSummary {
+                x_m: joint.position(),
+                total_angle_rad: joint.total_angle(),
+                half_length_m: joint.half_length(),
+                jenkins_unavailable: est.as_ref().err().cloned(),
+                jenkins: est.ok(),
+                wheels: vec![None; wheels],
+            },
+            period,
+            n_before: ((period / 8.0 / info.dt).round() as usize).max(1),
+            n_after: jenkins::samples_after(period, info.dt),
+            before: vec![Default::default(); wheels],
+            after: vec![Vec::new(); wheels],
+        }
+    }
+
+    fn observe(&mut self, wheels: &[crate::record::WheelSample]) {
+        if self.period == 0.0 {
+            return;
+        }
+        for (k, w) in wheels.iter().enumerate() {
+            if !w.on_track {
+                continue;
+            }
+            if w.x < self.summary.x_m {
+                let b = &mut self.before[k];
+                if b.len() == self.n_before {
+                    b.pop_front();
+                }
+                b.push_back(w.force);
+            } else if self.after[k].len() < self.n_after {
+                self.after[k].push(w.force);
+            }
+        }
+    }
+
+    fn summary(&self, dt: f64) -> JointSummary {
+        let mut s = self.summary.clone();
+        for (k, m) in s.wheels.iter_mut().enumerate() {
+            let before: Vec<f64> = self.before[k].iter().copied().collect();
+            *m = jenkins::measure(&before, &self.after[k], dt, self.period);
+        }
+        s
+    }
 }
 
 impl PeakTracker {
@@ -313,6 +446,15 @@ impl PeakTracker {
                     force_max_at_s: None,
                 })
                 .collect(),
+            joints: info
+                .vehicle
+                .map(|v| {
+                    jenkins::joint_estimates(info.system, v)
+                        .into_iter()
+                        .map(|(j, est)| JointTracker::new(info, &j, est))
+                        .collect()
+                })
+                .unwrap_or_default(),
             vehicle_dofs: if info.vehicle.is_some() {
                 crate::model::vehicle::dof::NAMES
                     .iter()
@@ -407,6 +549,9 @@ impl PeakTracker {
                 p.displacement_max = p.displacement_max.max(vf.q[i]);
                 p.acceleration_max_abs = p.acceleration_max_abs.max(vf.a[i].abs());
             }
+        }
+        for j in &mut self.joints {
+            j.observe(f.wheels);
         }
         let (lo, hi) = self.window;
         for (p, w) in self.wheels.iter_mut().zip(f.wheels) {
@@ -507,6 +652,7 @@ impl PeakTracker {
                 v
             }),
             hanging: self.hanging.clone(),
+            joints: self.joints.iter().map(|j| j.summary(info.dt)).collect(),
             definitions: Definitions::default(),
         }
     }
@@ -605,6 +751,9 @@ impl Summary {
                     None => "gap never closed".into(),
                 }
             );
+        }
+        for j in &self.joints {
+            s += &j.human();
         }
         if let Some(v) = &self.vehicle {
             s += &format!(

@@ -28,7 +28,10 @@
 //! coupled system's P2 pole, which is what sets the P2 amplitude; it is not a fit to any
 //! time history.
 
+use serde::{Deserialize, Serialize};
+
 use crate::fem::assembly::TrackSystem;
+use crate::model::irregularity::DippedJoint;
 use crate::solver::effective::FactorError;
 use crate::solver::harmonic::{point_receptance, C64};
 use crate::units::{Damping, Force, Mass, Stiffness, Q};
@@ -124,6 +127,35 @@ impl EquivalentTrack {
             damping: Q::si(d.im / w2),
             frequency_hz: w2 / std::f64::consts::TAU,
         })
+    }
+
+    /// How far the one-mode track is from the real one, as the wheel feels it: the largest
+    /// relative difference between the wheel-on-track compliance `1 / (D(w) - Mu w^2)` of
+    /// the track and of this single mass-spring-dashpot, over `0 < w <= 2 w2` (200
+    /// frequencies). Below ~0.1 the P2 hump is the one-mode response (Jenkins's model
+    /// applies); a track resonance within the band (a heavy ballast layer, a soft pad)
+    /// makes it of order 1.
+    pub fn one_mode_error(
+        &self,
+        sys: &TrackSystem,
+        x: f64,
+        unsprung: Mass,
+    ) -> Result<f64, EquivalentError> {
+        let mu = unsprung.value();
+        let w2 = std::f64::consts::TAU * self.frequency_hz;
+        let mut worst: f64 = 0.0;
+        for i in 1..=200 {
+            let w = 2.0 * w2 * f64::from(i) / 200.0;
+            let r = point_receptance(sys, x, w).ok_or(EquivalentError::OffRail(x))??;
+            let one = C64::new(
+                self.stiffness.value() - w * w * self.mass.value(),
+                w * self.damping.value(),
+            );
+            let h = 1.0 / (1.0 / r - mu * w * w);
+            let h1 = 1.0 / (one - mu * w * w);
+            worst = worst.max((h - h1).norm() / h1.norm());
+        }
+        Ok(worst)
     }
 
     /// Damping ratio of the wheel on this track, `Ct / (2 sqrt(Kt (Mu + Mt)))`.
@@ -259,22 +291,240 @@ impl LumpedJoint {
     }
 }
 
-/// The peak of a force history `f` (N, sampled every `dt` s from the joint) after a
-/// centred moving average over `window` s, searched over centres in `[from, to]` s: the
-/// average removes the P1 ringing (periods of a few ms) and leaves the P2 hump (tens of
-/// ms) almost untouched. Returns `(time, value)`, or `None` when the largest value lies on
-/// an end of the search interval (no interior peak: the interval is wrong for this signal).
-pub fn smoothed_peak(f: &[f64], dt: f64, window: f64, from: f64, to: f64) -> Option<(f64, f64)> {
-    let h = ((0.5 * window / dt).round() as usize).max(1);
-    let n = 2 * h + 1;
-    let first = ((from / dt).ceil() as usize).max(h);
-    let last = ((to / dt).floor() as usize).min(f.len().checked_sub(h + 1)?);
-    if last <= first + 1 {
+/// Jenkins's estimate at one joint, with everything it was computed from (SI units).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JenkinsEstimate {
+    /// Unsprung mass per wheel `Mu`, kg.
+    pub unsprung_mass_kg: f64,
+    /// Static wheel load `P0`, N.
+    pub static_load_n: f64,
+    /// Wheel-on-track frequency the track is matched at, Hz.
+    pub frequency_hz: f64,
+    /// Equivalent track mass `Mt`, kg.
+    pub track_mass_kg: f64,
+    /// Equivalent track stiffness `Kt`, N/m.
+    pub track_stiffness_n_per_m: f64,
+    /// Equivalent track damping `Ct`, N s/m.
+    pub track_damping_n_s_per_m: f64,
+    /// `Ct / (2 sqrt(Kt (Mu + Mt)))`.
+    pub damping_ratio: f64,
+    /// [`EquivalentTrack::one_mode_error`]: below ~0.1 the formula's model describes the
+    /// track.
+    pub one_mode_error: f64,
+    /// Jenkins's P2 (the track spring force, to first order in damping), N.
+    pub p2_n: f64,
+    /// The wheel's share `Mu / (Mu + Mt)` of the spring and damper force.
+    pub wheel_share: f64,
+    /// The lumped model's peak wheel-rail force, solved exactly, N.
+    pub p2_contact_n: f64,
+    /// Period of the P2 vibration, s.
+    pub period_s: f64,
+}
+
+impl JenkinsEstimate {
+    /// The estimate for `crossing` at the joint at `x` (m) of the track `sys`.
+    pub fn new(
+        sys: &TrackSystem,
+        x: f64,
+        crossing: &JointCrossing,
+    ) -> Result<JenkinsEstimate, EquivalentError> {
+        let eq = EquivalentTrack::at_wheel(sys, x, crossing.unsprung, None)?;
+        let lumped = crossing.lumped(&eq);
+        Ok(JenkinsEstimate {
+            unsprung_mass_kg: crossing.unsprung.value(),
+            static_load_n: crossing.static_load.value(),
+            frequency_hz: eq.frequency_hz,
+            track_mass_kg: eq.mass.value(),
+            track_stiffness_n_per_m: eq.stiffness.value(),
+            track_damping_n_s_per_m: eq.damping.value(),
+            damping_ratio: eq.damping_ratio(crossing.unsprung),
+            one_mode_error: eq.one_mode_error(sys, x, crossing.unsprung)?,
+            p2_n: crossing.jenkins_p2(&eq),
+            wheel_share: lumped.wheel_share(),
+            p2_contact_n: lumped.contact_force_peak(),
+            period_s: lumped.period(),
+        })
+    }
+}
+
+impl JenkinsEstimate {
+    /// Lines for a terminal.
+    pub fn human(&self) -> String {
+        let mut s = format!(
+            "  Jenkins et al. (1974): P2 = {:.1} kN (track spring force); the same lumped model's wheel-rail force {:.1} kN\n",
+            self.p2_n / 1e3,
+            self.p2_contact_n / 1e3
+        );
+        s += &format!(
+            "    with Mu = {:.0} kg, P0 = {:.2} kN and the track at {:.1} Hz as Mt = {:.0} kg, Kt = {:.1} MN/m, Ct = {:.1} kN s/m (zeta {:.3}, wheel share {:.3})\n",
+            self.unsprung_mass_kg,
+            self.static_load_n / 1e3,
+            self.frequency_hz,
+            self.track_mass_kg,
+            self.track_stiffness_n_per_m / 1e6,
+            self.track_damping_n_s_per_m / 1e3,
+            self.damping_ratio,
+            self.wheel_share
+        );
+        s += &format!(
+            "    one-mode error {:.0}%: {}\n",
+            100.0 * self.one_mode_error,
+            if self.one_mode_error <= ONE_MODE_VALID {
+                "the formula's single-mass track describes this track"
+            } else {
+                "this track has resonances near P2 that a single-mass track lacks; read the estimate as an order of magnitude"
+            }
+        );
+        s
+    }
+}
+
+/// One-mode error up to which Jenkins's lumped model describes the track (see
+/// [`EquivalentTrack::one_mode_error`]; on the track of the Jenkins test it is ~0.08 and the
+/// model's P2 rise is within 4% of the lumped model's).
+pub const ONE_MODE_VALID: f64 = 0.1;
+
+/// Jenkins's estimate at every dipped joint of a vehicle run's rail surface, for its
+/// leading wheel's unsprung mass and static load: the joint, and the estimate or why there
+/// is none.
+pub fn joint_estimates(
+    sys: &TrackSystem,
+    v: &crate::model::VehicleRun,
+) -> Vec<(DippedJoint, Result<JenkinsEstimate, String>)> {
+    v.surface
+        .defects
+        .iter()
+        .filter_map(|d| match d {
+            crate::model::irregularity::Defect::DippedJoint(j) => Some(*j),
+            _ => None,
+        })
+        .map(|j| {
+            let crossing = JointCrossing {
+                static_load: Q::si(v.model.static_wheel_loads()[0]),
+                total_angle: j.total_angle(),
+                speed: v.speed.value(),
+                unsprung: v.model.params.wheel_mass,
+            };
+            let est = JenkinsEstimate::new(sys, j.position(), &crossing).map_err(|e| e.to_string());
+            (j, est)
+        })
+        .collect()
+}
+
+/// The P1 and P2 forces read off a wheel's contact force history at a joint.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MeasuredJoint {
+    /// Mean force over the T2/8 before the wheel reached the joint, N.
+    pub before_n: f64,
+    /// Largest force within T2/8 after the joint (P1), N.
+    pub p1_n: f64,
+    /// Time of P1 after the joint, s.
+    pub p1_after_s: f64,
+    /// Time of the first trough after P1 (the end of the P1 ringing), s.
+    pub trough_after_s: f64,
+    /// Largest force from that trough to T2/2 after the joint, N.
+    pub post_p1_max_n: f64,
+    /// Its time after the joint, s.
+    pub post_p1_max_after_s: f64,
+    /// P2: the peak of the force smoothed with a Gaussian of sigma = T2/24, searched from
+    /// 3 sigma after P1 to T2/2, N; null when it has no peak inside that interval (no P2
+    /// hump distinct from the P1 ringing).
+    pub p2_n: Option<f64>,
+    /// Time of P2 after the joint, s.
+    pub p2_after_s: Option<f64>,
+}
+
+/// Read P1 and P2 off the contact force `before` (samples over T2/8 before the joint) and
+/// `after` (from the sample at the joint on), sampled every `dt` s, for a P2 period
+/// `period` (s, e.g. [`JenkinsEstimate::period_s`]); see [`MeasuredJoint`] for the
+/// definitions. `None` if `before` is empty or `after` is too short to hold T2/2 plus the
+/// smoothing kernel.
+pub fn measure(before: &[f64], after: &[f64], dt: f64, period: f64) -> Option<MeasuredJoint> {
+    let half = (0.5 * period / dt).floor() as usize;
+    if before.is_empty() || after.len() < samples_after(period, dt) {
         return None;
     }
-    let mean = |i: usize| f[i - h..=i + h].iter().sum::<f64>() / n as f64;
+    let n_p1 = ((period / 8.0 / dt).round() as usize).max(1);
+    let argmax = |r: std::ops::Range<usize>| r.max_by(|a, b| after[*a].total_cmp(&after[*b]));
+    let i1 = argmax(0..n_p1)?;
+    let mut trough = i1;
+    while trough < half && after[trough + 1] < after[trough] {
+        trough += 1;
+    }
+    let im = argmax(trough..half + 1)?;
+    let p2 = smoothed_peak(
+        after,
+        dt,
+        SMOOTHING_SIGMA_PER_PERIOD * period,
+        p2_search_from(i1 as f64 * dt, period),
+        half as f64 * dt,
+    );
+    Some(MeasuredJoint {
+        before_n: before.iter().sum::<f64>() / before.len() as f64,
+        p1_n: after[i1],
+        p1_after_s: i1 as f64 * dt,
+        trough_after_s: trough as f64 * dt,
+        post_p1_max_n: after[im],
+        post_p1_max_after_s: im as f64 * dt,
+        p2_n: p2.map(|p| p.1),
+        p2_after_s: p2.map(|p| p.0),
+    })
+}
+
+/// How many samples from the joint on [`measure`] needs: T2/2 plus the smoothing kernel.
+pub fn samples_after(period: f64, dt: f64) -> usize {
+    (0.5 * period / dt).floor() as usize
+        + (KERNEL_SIGMAS * SMOOTHING_SIGMA_PER_PERIOD * period / dt).ceil() as usize
+        + 2
+}
+
+/// Where the P2 search starts, s after the joint: one kernel half-width after P1 (at `p1`
+/// s), so that the smoothing kernel no longer reaches the P1 peak.
+pub fn p2_search_from(p1: f64, period: f64) -> f64 {
+    p1 + KERNEL_SIGMAS * SMOOTHING_SIGMA_PER_PERIOD * period
+}
+
+/// Standard deviation of the Gaussian smoothing that separates P2 from the P1 ringing, as
+/// a fraction of the P2 period T2: `sigma = T2 / 24` lowers a P2 hump by
+/// `exp(-(2 pi / 24)^2 / 2) = 0.966` and ringing at 8 f2 by `exp(-(16 pi / 24)^2 / 2) =
+/// 0.11`, and the kernel, cut at [`KERNEL_SIGMAS`] sigma = T2/8, leaves the P1 impulse out
+/// of values taken more than T2/8 after it. The same smoothing is applied to any
+/// reference the result is compared with.
+pub const SMOOTHING_SIGMA_PER_PERIOD: f64 = 1.0 / 24.0;
+
+/// Half-width of the smoothing kernel in standard deviations (the weight cut off is
+/// `exp(-4.5) = 1.1%` of the centre's).
+pub const KERNEL_SIGMAS: f64 = 3.0;
+
+/// The peak of a force history `f` (N, sampled every `dt` s from the joint) after a
+/// Gaussian smoothing of standard deviation `sigma` s (kernel cut at [`KERNEL_SIGMAS`], weights
+/// normalised), searched over centres in `[from, to]` s. Returns `(time, value)`, or
+/// `None` when the largest value lies on an end of the search interval (no interior peak)
+/// or the history does not cover the interval and its kernel.
+pub fn smoothed_peak(f: &[f64], dt: f64, sigma: f64, from: f64, to: f64) -> Option<(f64, f64)> {
+    let h = ((KERNEL_SIGMAS * sigma / dt).ceil() as usize).max(1);
+    let w: Vec<f64> = (0..=2 * h)
+        .map(|k| {
+            let t = (k as f64 - h as f64) * dt;
+            (-0.5 * (t / sigma).powi(2)).exp()
+        })
+        .collect();
+    let total: f64 = w.iter().sum();
+    let first = ((from / dt).ceil() as usize).max(h);
+    let last = (to / dt).floor() as usize;
+    if last + h >= f.len() || last <= first + 1 {
+        return None;
+    }
+    let smooth = |i: usize| {
+        f[i - h..=i + h]
+            .iter()
+            .zip(&w)
+            .map(|(x, w)| x * w)
+            .sum::<f64>()
+            / total
+    };
     let (i, v) = (first..=last)
-        .map(|i| (i, mean(i)))
+        .map(|i| (i, smooth(i)))
         .max_by(|a, b| a.1.total_cmp(&b.1))?;
     (i != first && i != last).then_some((i as f64 * dt, v))
 }
@@ -348,12 +598,20 @@ mod tests {
             .map(|i| l.contact_force_at(i as f64 * dt))
             .collect();
         let t = l.period();
-        let (at, v) = smoothed_peak(&f, dt, t / 8.0, t / 16.0, t / 2.0).unwrap();
-        // A centred mean over T/8 of a cosine peak lowers it by sinc(pi/8) = 0.9745.
-        let sinc = (std::f64::consts::PI / 8.0).sin() / (std::f64::consts::PI / 8.0);
-        assert!(((v - l.static_load) / contact - sinc).abs() < 1e-3);
+        let sigma = SMOOTHING_SIGMA_PER_PERIOD * t;
+        let (at, v) = smoothed_peak(&f, dt, sigma, t / 8.0, t / 2.0).unwrap();
+        // The smoothing's gain on a cosine of the period t, from its own weights.
+        let h = (KERNEL_SIGMAS * sigma / dt).ceil() as i64;
+        let (mut num, mut den) = (0.0, 0.0);
+        for k in -h..=h {
+            let s = k as f64 * dt;
+            let w = (-0.5 * (s / sigma).powi(2)).exp();
+            num += w * (std::f64::consts::TAU * s / t).cos();
+            den += w;
+        }
+        assert!(((v - l.static_load) / contact - num / den).abs() < 1e-6);
         assert!((at - t / 4.0).abs() < 2.0 * dt);
         // A search interval that misses the hump has no interior peak.
-        assert!(smoothed_peak(&f, dt, t / 8.0, t / 2.0, 0.6 * t).is_none());
+        assert!(smoothed_peak(&f, dt, sigma, t / 2.0, 0.6 * t).is_none());
     }
 }

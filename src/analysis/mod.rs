@@ -148,6 +148,11 @@ pub struct Facts {
     pub pad_frequency_hz: f64,
     /// Steps per period of the pad frequency.
     pub steps_per_pad_period: f64,
+    /// Jenkins's estimate at each dipped joint (vehicle mode), or why there is none.
+    pub joints: Vec<(
+        crate::model::irregularity::DippedJoint,
+        Result<jenkins::JenkinsEstimate, String>,
+    )>,
 }
 
 impl Facts {
@@ -162,6 +167,10 @@ impl Facts {
             Vec::new()
         };
         let pad = sc.track.support.pad_frequency_hz();
+        let joints = match &sc.loading {
+            crate::model::Loading::Vehicle(v) => jenkins::joint_estimates(&sys, v),
+            crate::model::Loading::MovingLoads(_) => Vec::new(),
+        };
         Ok(Facts {
             dofs: sys.free_dofs(),
             elements: sys.mesh.elements,
@@ -179,6 +188,7 @@ impl Facts {
                 .critical_speed(sc.track.smeared_mass_per_length()),
             pad_frequency_hz: pad,
             steps_per_pad_period: 1.0 / (pad * sc.solver.time_step),
+            joints,
         })
     }
 
@@ -240,6 +250,20 @@ impl Facts {
                 v.contact.label(),
                 v.contact.linearised_at(loads[0]) / 1e9
             );
+        }
+        for (j, est) in &self.joints {
+            s += &format!(
+                "  dipped joint at x = {:.2} m ({:.1} mrad):\n",
+                j.position(),
+                j.total_angle() * 1e3
+            );
+            let text = match est {
+                Ok(e) => e.human(),
+                Err(why) => format!("  Jenkins estimate unavailable: {why}\n"),
+            };
+            for line in text.lines() {
+                s += &format!("  {line}\n");
+            }
         }
         s += &format!(
             "  pad-on-sleeper frequency {:.1} Hz: {:.1} steps per period{}\n",

@@ -133,19 +133,28 @@ fn a_stiffer_zone_deflects_less_as_winkler_theory_predicts() {
 /// and sleeper move together), a light sleeper (150 kg per rail seat) and a massless
 /// ballast layer (10 kg: the ballast is a spring, as in Jenkins's track); the vehicle's
 /// primary damper is removed and its spring made soft (100 kN/m), so the wheel carries
-/// its static load and nothing else, as Jenkins's wheel does. The joint has 3 m ramps so
-/// that the entry kink's response has died away (factor `e^(-zeta w2 a / v)`) when the
-/// wheel reaches the bottom. `Mt, Kt, Ct` come from the model's own receptance at the
-/// wheel-on-track frequency (see `trackdyn::analysis::jenkins`), not from a fit to the run.
+/// its static load and nothing else, as Jenkins's wheel does. `Mt, Kt, Ct` come from the
+/// model's own receptance at the wheel-on-track frequency (see
+/// `trackdyn::analysis::jenkins`), not from a fit to the run.
 ///
-/// Two comparisons, both on the P2 rise above the load just before the joint:
-/// 1. The model's contact force against the lumped model solved exactly (same `Mu, Mt,
-///    Kt, Ct`, same T2/8 moving average to remove the P1 ringing). Budget: the Hertz
-///    spring's compliance (Jenkins's P2 model has rigid contact; its effect is computed
-///    below from the lumped model with the Hertz spring in series, ~2%), the entry kink's
-///    remainder (computed, <0.5%), ringing left after the average (<1%) and the one-mode
-///    representation of a beam on discrete supports (second order in the distance from
-///    the matched frequency, ~zeta^2 ~ 1.5%): 5% in all.
+/// The joint's response is taken as the difference between the run over the joint and the
+/// same run on the smooth rail: that removes the force variation of the sleeper passing
+/// (33 Hz at 20 m/s, close to f2 on this track, so ~1-2 kN) and the car's slow motions,
+/// which are there with or without the joint. The ramps are 6 m long so that the entry
+/// kink's response has died away (`e^(-zeta w2 a / v)`, computed) when the wheel reaches
+/// the bottom.
+///
+/// Two comparisons, both on the P2 rise above the force just before the joint:
+/// 1. The model against the lumped model solved exactly (same `Mu, Mt, Kt, Ct`, the same
+///    Gaussian smoothing over the same interval to remove the P1 ringing). Budget: the
+///    Hertz spring's compliance (Jenkins's P2 model has rigid contact; its effect is
+///    computed from the lumped model with the linearised Hertz spring in series), the
+///    entry kink's remainder (computed), ringing left after the smoothing (gain 0.11 at
+///    8 f2 on ringing of ~10% of the rise: 1%) and the one-mode representation of a beam
+///    on discrete supports (the largest relative error of the one-mode wheel-on-track
+///    compliance over 0..2 f2, computed from the receptance). Ignoring the track damping
+///    would move P2 by ~pi zeta / 2 ~ 15-19%; taking Jenkins's spring force for the
+///    contact force, by 1 / share - 1 ~ 17-32%.
 /// 2. Jenkins's closed form itself, which gives the track spring force `Kt z` to first
 ///    order in damping: the wheel-rail force is the wheel's share `Mu / (Mu + Mt)` of the
 ///    spring and damper force. The model's P2 rise must equal `share x (P2_J - P0)` within
@@ -153,26 +162,42 @@ fn a_stiffer_zone_deflects_less_as_winkler_theory_predicts() {
 ///    lumped model's contact force (the damper term and the `O(zeta^2)` remainder).
 #[test]
 fn dipped_joint_p2_against_jenkins() {
-    use trackdyn::analysis::jenkins::{smoothed_peak, EquivalentTrack, JointCrossing};
+    // The paper's wheelset (1,100 kg per wheel) and a heavy one (2,000 kg: Mt / Mu halves,
+    // the P1 ringing is slower), and a shallow joint (the response must scale).
+    for (wheel_mass, angle) in [("1100 kg", 0.01), ("2000 kg", 0.01), ("1100 kg", 0.002)] {
+        p2_against_jenkins(wheel_mass, angle);
+    }
+}
+
+fn p2_against_jenkins(wheel_mass: &str, angle: f64) {
+    use trackdyn::analysis::jenkins::{
+        measure, p2_search_from, smoothed_peak, EquivalentTrack, JointCrossing, LumpedJoint,
+        ONE_MODE_VALID, SMOOTHING_SIGMA_PER_PERIOD,
+    };
     use trackdyn::fem::assembly::TrackSystem;
     use trackdyn::units::Q;
-    let (joint, half_length, angle) = (50.1, 3.0, 0.01);
+    let (joint, half_length) = (50.1, 6.0);
     let defect = format!(
         "track.defects=[{{kind = \"dipped-joint\", position = \"{joint} m\", total_angle = \"{} mrad\", half_length = \"{half_length} m\"}}]",
         angle * 1e3
     );
-    let sc = scenario_file(
+    let wheel = format!("train.vehicle.wheel_mass={wheel_mass}");
+    let common = [
+        "pad.stiffness=1000 MN/m",
+        "sleeper.mass=150 kg",
+        "ballast.mass=10 kg",
+        "train.vehicle.primary_damping=0 kN*s/m",
+        "train.vehicle.primary_stiffness=100 kN/m",
+        wheel.as_str(),
+        // The leading wheel starts at 23 m and reaches the joint at 1.355 s.
+        "solver.duration=1.42 s",
+    ];
+    let mut with_joint = common.to_vec();
+    with_joint.push(&defect);
+    let sc = scenario_file("scenarios/dipped-joint.toml", &with_joint);
+    let smooth = scenario_file(
         "scenarios/dipped-joint.toml",
-        &[
-            &defect,
-            "pad.stiffness=1000 MN/m",
-            "sleeper.mass=150 kg",
-            "ballast.mass=10 kg",
-            "train.vehicle.primary_damping=0 kN*s/m",
-            "train.vehicle.primary_stiffness=100 kN/m",
-            // The leading wheel starts at 23 m and reaches the joint at 1.355 s.
-            "solver.duration=1.42 s",
-        ],
+        &[&common[..], &["track.defects=[]"]].concat(),
     );
     let trackdyn::model::Loading::Vehicle(v) = &sc.loading else {
         unreachable!()
@@ -193,74 +218,78 @@ fn dipped_joint_p2_against_jenkins() {
     let zeta = eq.damping_ratio(mu);
     let lumped = crossing.lumped(&eq);
     let period = lumped.period();
-    let window = period / 8.0;
+    let sigma = SMOOTHING_SIGMA_PER_PERIOD * period;
 
-    let (_, rec) = run(&sc);
+    // The run's summary carries the same estimate and its own reading of P1 and P2.
+    let (summary, rec) = run(&sc);
+    let (_, rec_smooth) = run(&smooth);
+    let est = summary.joints[0].jenkins.as_ref().unwrap();
+    assert_eq!(est.p2_n, crossing.jenkins_p2(&eq));
+    assert_eq!(est.period_s, period);
+    assert!(summary.joints[0].wheels[0].is_some_and(|m| m.p2_n.is_some()));
+    assert!(
+        est.one_mode_error < ONE_MODE_VALID,
+        "{}",
+        est.one_mode_error
+    );
+    // The joint's own response: the leading wheel's force minus the smooth-rail run's.
     let dt = sc.solver.time_step;
     let k0 = rec.wheels.iter().position(|w| w[0].x >= joint).unwrap();
-    let force: Vec<f64> = rec.wheels.iter().map(|w| w[0].force).collect();
-    let n_win = (window / dt).round() as usize;
-    let before = force[k0 - n_win..k0].iter().sum::<f64>() / n_win as f64;
-    let after = &force[k0..];
-    // P1: the largest force within T2/8 of the joint; its ringing ends at the first trough.
-    let i1 = (0..n_win)
-        .max_by(|a, b| after[*a].total_cmp(&after[*b]))
-        .unwrap();
-    let mut trough = i1;
-    while after[trough + 1] < after[trough] {
-        trough += 1;
-    }
-    let from = trough as f64 * dt + 0.5 * window;
-    let to = 0.5 * period;
-    let (t_model, p2_model) = smoothed_peak(after, dt, window, from, to).expect("model P2 hump");
-    let sampled = |l: &trackdyn::analysis::jenkins::LumpedJoint| -> Vec<f64> {
-        (0..after.len())
+    let diff: Vec<f64> = rec
+        .wheels
+        .iter()
+        .zip(&rec_smooth.wheels)
+        .map(|(a, b)| p0 + a[0].force - b[0].force)
+        .collect();
+    let n_before = (period / 8.0 / dt).round() as usize;
+    let m = measure(&diff[k0 - n_before..k0], &diff[k0..], dt, period).unwrap();
+    let (before, p2_model) = (m.before_n, m.p2_n.expect("a P2 hump"));
+    // The lumped model's contact force, sampled and smoothed the same way over the same
+    // interval.
+    let (from, to) = (p2_search_from(m.p1_after_s, period), 0.5 * period);
+    let lumped_peak = |l: &LumpedJoint| {
+        let f: Vec<f64> = (0..(period / dt) as usize)
             .map(|i| l.contact_force_at(i as f64 * dt))
-            .collect()
+            .collect();
+        smoothed_peak(&f, dt, sigma, from, to).unwrap().1
     };
-    let (_, p2_lumped) = smoothed_peak(&sampled(&lumped), dt, window, from, to).unwrap();
-    let (_, p2_hertz) =
-        smoothed_peak(&sampled(&crossing.lumped(&eq_hertz)), dt, window, from, to).unwrap();
+    let p2_lumped = lumped_peak(&lumped);
+    let p2_hertz = lumped_peak(&crossing.lumped(&eq_hertz));
 
     let rise_model = p2_model - before;
     let rise_lumped = p2_lumped - p0;
     let hertz_effect = ((p2_hertz - p0) / rise_lumped - 1.0).abs();
     let entry = 0.5 * (-zeta * std::f64::consts::TAU * eq.frequency_hz * half_length / speed).exp();
-    let budget = hertz_effect + entry + 0.01 + 1.5 * zeta * zeta;
-    let jenkins = crossing.jenkins_p2(&eq);
+    let budget = hertz_effect + entry + 0.01 + est.one_mode_error;
     let share = lumped.wheel_share();
-    let rise_jenkins = share * (jenkins - p0);
+    let rise_jenkins = share * (est.p2_n - p0);
     let formula_gap = ((lumped.contact_force_peak() - p0) / rise_jenkins - 1.0).abs();
     eprintln!(
-        "equivalent track at {:.1} Hz: Mt {:.0} kg, Kt {:.1} MN/m, Ct {:.1} kN s/m, zeta {zeta:.3}; wheel share {share:.3}",
+        "Mu = {wheel_mass}, 2 alpha = {} mrad: track at {:.1} Hz as Mt {:.0} kg, Kt {:.1} MN/m, Ct {:.1} kN s/m, zeta {zeta:.3}, share {share:.3}; P2: model rise {:.2} kN at {:.1} ms, lumped {:.2} kN ({:+.2}%, budget {:.2}% = Hertz {:.2}% + entry {:.2}% + ringing 1% + one-mode {:.2}%); Jenkins {:.2} kN, x share {:.2} kN ({:+.2}%, budget {:.2}%)",
+        angle * 1e3,
         eq.frequency_hz,
         eq.mass.value(),
         eq.stiffness.value() / 1e6,
-        eq.damping.value() / 1e3
-    );
-    eprintln!(
-        "P0 {:.2} kN, before the joint {:.2} kN; P1 {:.1} kN; P2 model {:.2} kN at {:.1} ms, lumped {:.2} kN, Jenkins {:.2} kN (x share: rise {:.2} kN)",
-        p0 / 1e3,
-        before / 1e3,
-        after[i1] / 1e3,
-        p2_model / 1e3,
-        t_model * 1e3,
-        p2_lumped / 1e3,
-        jenkins / 1e3,
-        rise_jenkins / 1e3
-    );
-    eprintln!(
-        "rises: model {:.2} kN, lumped {:.2} kN ({:+.2}%, budget {:.2}% = Hertz {:.2}% + entry {:.2}% + ringing 1% + one-mode {:.2}%); vs Jenkins x share {:+.2}% (budget {:.2}%)",
+        eq.damping.value() / 1e3,
         rise_model / 1e3,
+        m.p2_after_s.unwrap() * 1e3,
         rise_lumped / 1e3,
         100.0 * (rise_model / rise_lumped - 1.0),
         100.0 * budget,
         100.0 * hertz_effect,
         100.0 * entry,
-        150.0 * zeta * zeta,
+        100.0 * est.one_mode_error,
+        (est.p2_n - p0) / 1e3,
+        rise_jenkins / 1e3,
         100.0 * (rise_model / rise_jenkins - 1.0),
         100.0 * (budget + formula_gap)
     );
-    assert!((rise_model / rise_lumped - 1.0).abs() <= budget);
-    assert!((rise_model / rise_jenkins - 1.0).abs() <= budget + formula_gap);
+    assert!(
+        (rise_model / rise_lumped - 1.0).abs() <= budget,
+        "{wheel_mass}"
+    );
+    assert!(
+        (rise_model / rise_jenkins - 1.0).abs() <= budget + formula_gap,
+        "{wheel_mass}"
+    );
 }
