@@ -126,6 +126,29 @@ fn bad_scenario_files_get_clear_errors() {
             &format!("{MIN}[solver]\ntime_step = \"1 ns\"\n"),
             &["too large", "steps"],
         ),
+        (
+            &format!("{MIN}[[track.zones]]\nfirst = 3\nfrom = \"2 m\"\nto = \"4 m\"\n"),
+            &["track.zones[0]", "not both"],
+        ),
+        (
+            &format!("{MIN}[[track.zones]]\nfrom = \"2 m\"\n"),
+            &["track.zones[0].to", "needs both from and to"],
+        ),
+        (
+            &format!("{MIN}[[track.zones]]\nfrom = \"2.5 m\"\nto = \"2.9 m\"\n"),
+            &["track.zones[0]", "no sleeper lies between"],
+        ),
+        (
+            &format!("{MIN}[[track.hanging]]\nat = [\"500 m\"]\n"),
+            &[
+                "track.hanging[0].at",
+                "no sleeper within half a spacing of 500",
+            ],
+        ),
+        (
+            &format!("{MIN}[[track.hanging]]\nat = [\"49.8 m\", \"49.9 m\"]\n"),
+            &["track.hanging[0].at", "listed twice"],
+        ),
     ];
     for (text, needles) in cases {
         let o = check_text(&d, text);

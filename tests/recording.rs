@@ -412,6 +412,79 @@ fn a_vehicle_run_records_its_bodies_and_contact_forces() {
     }
 }
 
+/// Every kind of fault is drawn and labelled: the rail surface of a dipped joint, the
+/// joint itself, two hanging sleepers given by position and a stiffer zone given by
+/// position (the paper's vehicle on a 36 m track, the faults inside it).
+#[test]
+fn faults_are_drawn_and_labelled() {
+    let d = scratch("faults");
+    let rrd = d.join("faults.rrd");
+    let o = trackdyn()
+        .arg("run")
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/dipped-joint.toml"))
+        .args([
+            "--set",
+            "track.bays=60",
+            "--set",
+            "track.defects=[{kind = \"dipped-joint\", position = \"25.5 m\", total_angle = \"10 mrad\", half_length = \"0.5 m\"}]",
+            "--set",
+            "track.hanging=[{at = [\"12 m\", \"12.6 m\"], gap = \"0.5 mm\"}]",
+            "--set",
+            "track.zones=[{from = \"28 m\", to = \"36 m\", ballast = {stiffness = \"350 MN/m\"}}]",
+        ])
+        .arg("--out")
+        .arg(&rrd)
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    assert_success("trackdyn run (faults)", &o);
+    let r = read_back(&rrd);
+    for p in [
+        "/world/faults/rail_surface",
+        "/world/faults/defects",
+        "/world/faults/hanging_sleepers",
+        "/world/faults/support_zones",
+    ] {
+        assert!(entity(&r, p)["static"].as_bool().unwrap(), "{p}");
+    }
+    let labels = |p: &str| -> Vec<String> {
+        r["labels"][p]
+            .as_array()
+            .unwrap_or_else(|| panic!("{p} has no labels"))
+            .iter()
+            .map(|v| v.as_str().unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(
+        labels("/world/faults/hanging_sleepers"),
+        [
+            "hanging sleeper 19 (gap 0.50 mm)",
+            "hanging sleeper 20 (gap 0.50 mm)"
+        ]
+    );
+    assert!(labels("/world/faults/defects")[0].contains("25.00..26.00 m"));
+    // Sleepers at 28.2 .. 35.4 m (indices 46 .. 58).
+    assert_eq!(
+        labels("/world/faults/support_zones"),
+        ["support zone, sleepers 46..58 (28.20..35.40 m): ballast 350 MN/m"]
+    );
+    // The summary in the file reports the joint's P1 and P2 and the Jenkins estimate, as
+    // text and as JSON.
+    let text = r["texts"]["/run/summary"].as_str().unwrap();
+    assert!(text.contains("dipped joint at x = 25.50 m"), "{text}");
+    assert!(text.contains("Jenkins et al. (1974): P2 ="), "{text}");
+    let json = text
+        .split("```json\n")
+        .nth(1)
+        .and_then(|t| t.split("\n```").next())
+        .expect("a JSON block");
+    let summary: Value = serde_json::from_str(json).expect("the summary is JSON");
+    let joint = &summary["joints"][0];
+    assert_eq!(joint["x_m"].as_f64().unwrap(), 25.5);
+    assert!(joint["jenkins"]["p2_n"].as_f64().unwrap() > 100e3);
+    assert!(joint["wheels"][0]["p1_n"].as_f64().unwrap() > 150e3);
+}
+
 /// A 2x2 sweep writes `sweep.rrd`: for each varied key a timeline of its values and, per
 /// figure quantity, one series per value of the other key; the values read back equal the
 /// sweep table's, and `--record-cases` writes each case's own recording.

@@ -119,6 +119,8 @@ pub mod paths {
     pub const FAULT_HANGING: &str = "world/faults/hanging_sleepers";
     /// Isolated rail defects and wheel flats, marked.
     pub const FAULT_DEFECTS: &str = "world/faults/defects";
+    /// Support zones (transitions), as slabs under the ballast, labelled with what differs.
+    pub const FAULT_ZONES: &str = "world/faults/support_zones";
     /// The rail surface in the profile view (mm, down +).
     pub const PROFILE_SURFACE: &str = "profile/rail_surface";
     /// The scenario as run (static text document).
@@ -151,6 +153,44 @@ mod colours {
         [230, 200, 60],
         [120, 200, 210],
     ];
+}
+
+/// "support zone, sleepers 99..165 (60.00..100.20 m): ballast 350 MN/m, ..." listing the
+/// values that differ from the track's default support.
+fn zone_label(track: &crate::model::track::Track, z: &crate::model::track::SupportZone) -> String {
+    let (b, s) = (&track.support, &z.support);
+    let mut diffs = Vec::new();
+    let mut layer = |name: &str,
+                     a: &crate::model::track::SpringDamper,
+                     c: &crate::model::track::SpringDamper| {
+        if a.stiffness != c.stiffness {
+            diffs.push(format!("{name} {:.0} MN/m", c.stiffness.value() / 1e6));
+        }
+        if a.damping != c.damping {
+            diffs.push(format!("{name} {:.1} kN s/m", c.damping.value() / 1e3));
+        }
+    };
+    layer("pad", &b.pad, &s.pad);
+    layer("ballast", &b.ballast, &s.ballast);
+    layer("subgrade", &b.subgrade, &s.subgrade);
+    if b.sleeper_mass != s.sleeper_mass {
+        diffs.push(format!("sleeper {:.0} kg", s.sleeper_mass.value()));
+    }
+    if b.ballast_mass != s.ballast_mass {
+        diffs.push(format!("ballast mass {:.0} kg", s.ballast_mass.value()));
+    }
+    format!(
+        "support zone, sleepers {}..{} ({:.2}..{:.2} m): {}",
+        z.first,
+        z.last,
+        track.sleeper_x(z.first),
+        track.sleeper_x(z.last),
+        if diffs.is_empty() {
+            "as elsewhere".to_string()
+        } else {
+            diffs.join(", ")
+        }
+    )
 }
 
 fn colour([r, g, b]: [u8; 3]) -> Color {
@@ -683,6 +723,28 @@ impl Live {
                 .with_show_labels(true),
             )?;
         }
+        if !track.zones.is_empty() {
+            let spacing = track.sleeper_spacing.value();
+            let (centres, halves): (Vec<[f32; 3]>, Vec<[f32; 3]>) = track
+                .zones
+                .iter()
+                .map(|z| {
+                    let a = track.sleeper_x(z.first) - 0.5 * spacing;
+                    let b = track.sleeper_x(z.last) + 0.5 * spacing;
+                    (
+                        [(0.5 * (a + b)) as f32, 0.0, s.z_ground as f32],
+                        [(0.5 * (b - a)) as f32, 1.6, 0.05],
+                    )
+                })
+                .unzip();
+            rec.log_static(
+                paths::FAULT_ZONES,
+                &Boxes3D::from_centers_and_half_sizes(centres, halves)
+                    .with_colors([colour(colours::FAULT)])
+                    .with_labels(track.zones.iter().map(|z| zone_label(track, z)))
+                    .with_show_labels(true),
+            )?;
+        }
         if let Some(v) = info.vehicle {
             let mut pts = Vec::new();
             let mut labels = Vec::new();
@@ -999,6 +1061,12 @@ impl Live {
             );
         }
         text += &format!("```text\n{}```\n", summary.human());
+        // The whole summary as `--summary` writes it, definitions included, so that a
+        // shared recording carries every number and how it was obtained.
+        text += &format!(
+            "\n## As JSON\n\n```json\n{}\n```\n",
+            serde_json::to_string_pretty(summary).expect("summary serialises")
+        );
         self.rec
             .log_static(paths::SUMMARY, &TextDocument::from_markdown(text))?;
         self.log_properties(

@@ -80,6 +80,8 @@ pub struct TrackFile {
 pub struct HangingFile {
     /// Sleeper indices, 0-based.
     pub sleepers: Option<Vec<i64>>,
+    /// Or positions along the track: the sleeper nearest each.
+    pub at: Option<Vec<Length>>,
     /// Gap between sleeper and ballast.
     pub gap: Option<Length>,
 }
@@ -143,6 +145,10 @@ pub struct ZoneFile {
     pub first: Option<i64>,
     /// Last sleeper, inclusive.
     pub last: Option<i64>,
+    /// Or the stretch by position: the sleepers at `from <= x <= to`.
+    pub from: Option<Length>,
+    /// End of the stretch.
+    pub to: Option<Length>,
     /// Pad values in the zone.
     #[serde(default)]
     pub pad: LayerFile,

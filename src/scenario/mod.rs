@@ -288,6 +288,103 @@ impl Validator<'_> {
         }
     }
 
+    /// The sleeper range of a support zone, by index (`first`, `last`) or by position
+    /// (`from`, `to`: the sleepers at `from <= x <= to`, sleeper `j` at `(j + 1) spacing`).
+    fn zone_range(
+        &self,
+        key: &str,
+        z: &file::ZoneFile,
+        sleepers: usize,
+        spacing: f64,
+    ) -> VResult<(usize, usize)> {
+        let by_index = z.first.is_some() || z.last.is_some();
+        let by_position = z.from.is_some() || z.to.is_some();
+        match (by_index, by_position) {
+            (true, true) => Err(self.bad(
+                key,
+                "give the zone by sleeper index (first, last) or by position (from, to), not both",
+            )),
+            (false, true) => {
+                let from = z.from.ok_or_else(|| {
+                    self.bad(
+                        &format!("{key}.from"),
+                        "missing: a zone by position needs both from and to",
+                    )
+                })?;
+                let to = z.to.ok_or_else(|| {
+                    self.bad(
+                        &format!("{key}.to"),
+                        "missing: a zone by position needs both from and to",
+                    )
+                })?;
+                let (a, b) = (from.value(), to.value());
+                if !(a.is_finite() && b.is_finite()) || b < a {
+                    return Err(self.bad(
+                        &format!("{key}.to"),
+                        format!("must be finite and not before from = {from}, got {to}"),
+                    ));
+                }
+                // Sleeper j sits at (j + 1) s: the first at or after `a`, the last at or
+                // before `b` (a relative 1e-9 keeps a sleeper named exactly in the range).
+                let eps = 1e-9 * spacing;
+                let lo = ((a - eps) / spacing).ceil().max(1.0) - 1.0;
+                let hi = ((b + eps) / spacing).floor().min(sleepers as f64) - 1.0;
+                if hi < lo || hi < 0.0 {
+                    return Err(self.bad(key, format!("no sleeper lies between from = {from} and to = {to} (sleepers at {spacing} m spacing, the first at {spacing} m, the last at {} m)", sleepers as f64 * spacing)));
+                }
+                Ok((lo as usize, hi as usize))
+            }
+            _ => {
+                let first =
+                    self.int_in(&format!("{key}.first"), z.first, -1, 0, sleepers as i64 - 1)?;
+                let last = self.int_in(
+                    &format!("{key}.last"),
+                    z.last.or(z.first),
+                    -1,
+                    first as i64,
+                    sleepers as i64 - 1,
+                )?;
+                Ok((first, last))
+            }
+        }
+    }
+
+    /// The sleepers of a `track.hanging` entry, by index (`sleepers`) or by position (`at`:
+    /// the sleeper nearest each, which must be within half a spacing).
+    fn hanging_sleepers(
+        &self,
+        key: &str,
+        h: &file::HangingFile,
+        sleepers: usize,
+        spacing: f64,
+    ) -> VResult<Vec<usize>> {
+        match (&h.sleepers, &h.at) {
+            (Some(_), Some(_)) => Err(self.bad(key, "give the hanging sleepers by index (sleepers) or by position (at), not both")),
+            (None, None) => Err(ScenarioError::Missing {
+                key: format!("{key}.sleepers"),
+                hint: "list the hanging sleepers by 0-based index, e.g. sleepers = [82, 83], or by position, e.g. at = [\"49.8 m\", \"50.4 m\"]".into(),
+            }),
+            (Some(list), None) => list
+                .iter()
+                .map(|&j| self.int_in(&format!("{key}.sleepers"), Some(j), 0, 0, sleepers as i64 - 1))
+                .collect(),
+            (None, Some(list)) => list
+                .iter()
+                .map(|x| {
+                    let j = (x.value() / spacing).round() - 1.0;
+                    let ok = x.value().is_finite()
+                        && (0.0..sleepers as f64).contains(&j)
+                        && ((j + 1.0) * spacing - x.value()).abs() <= 0.5 * spacing;
+                    if ok {
+                        Ok(j as usize)
+                    } else {
+                        Err(self.bad(&format!("{key}.at"), format!("no sleeper within half a spacing of {x} (sleepers from {spacing} m to {} m)", sleepers as f64 * spacing)))
+                    }
+                })
+                .collect(),
+        }
+    }
+
     fn int_in(&self, key: &str, v: Option<i64>, default: i64, lo: i64, hi: i64) -> VResult<usize> {
         let v = v.unwrap_or(default);
         if (lo..=hi).contains(&v) {
@@ -393,17 +490,10 @@ impl Validator<'_> {
         )?;
         let sleepers = bays - 1;
         let mut zones = Vec::new();
+        let spacing = sleeper_spacing.value();
         for (i, z) in t.zones.iter().enumerate() {
             let key = format!("track.zones[{i}]");
-            let first =
-                self.int_in(&format!("{key}.first"), z.first, -1, 0, sleepers as i64 - 1)?;
-            let last = self.int_in(
-                &format!("{key}.last"),
-                z.last.or(z.first),
-                -1,
-                first as i64,
-                sleepers as i64 - 1,
-            )?;
+            let (first, last) = self.zone_range(&key, z, sleepers, spacing)?;
             let support = self.support(
                 &format!("{key}."),
                 &z.pad,
@@ -422,21 +512,11 @@ impl Validator<'_> {
         for (i, h) in t.hanging.iter().enumerate() {
             let key = format!("track.hanging[{i}]");
             let gap = self.non_negative(&format!("{key}.gap"), h.gap, Q::si(0.0))?;
-            let list = h.sleepers.as_ref().ok_or_else(|| ScenarioError::Missing {
-                key: format!("{key}.sleepers"),
-                hint: "list the hanging sleepers by 0-based index, e.g. sleepers = [82, 83]".into(),
-            })?;
-            for &j in list {
-                let j = self.int_in(
-                    &format!("{key}.sleepers"),
-                    Some(j),
-                    0,
-                    0,
-                    sleepers as i64 - 1,
-                )?;
+            for j in self.hanging_sleepers(&key, h, sleepers, spacing)? {
                 if hanging.iter().any(|x| x.sleeper == j) {
+                    let list = if h.at.is_some() { "at" } else { "sleepers" };
                     return Err(self.bad(
-                        &format!("{key}.sleepers"),
+                        &format!("{key}.{list}"),
                         format!("sleeper {j} is listed twice"),
                     ));
                 }

@@ -26,6 +26,22 @@ fn hanging_sleepers_increase_the_rail_deflection_above_them() {
         .all(|s| !s.closed && s.force_max_at_s.is_none()));
 }
 
+/// Zones and hanging sleepers given by position name the same sleepers as by index:
+/// sleeper j sits at (j + 1) x 0.6 m, so 49.8 m and 50.4 m are sleepers 82 and 83, and the
+/// stretch 30..36 m holds sleepers 49..59.
+#[test]
+fn supports_by_position_equal_supports_by_index() {
+    let by_index = paper(&[
+        "track.hanging=[{sleepers = [82, 83], gap = \"1 mm\"}]",
+        "track.zones=[{first = 49, last = 59, ballast = {stiffness = \"140 MN/m\"}}]",
+    ]);
+    let by_position = paper(&[
+        "track.hanging=[{at = [\"49.8 m\", \"50.5 m\"], gap = \"1 mm\"}]",
+        "track.zones=[{from = \"30 m\", to = \"36 m\", ballast = {stiffness = \"140 MN/m\"}}]",
+    ]);
+    assert_eq!(by_index.track, by_position.track);
+}
+
 /// A gap smaller than the loaded sleeper deflection (~0.8 mm) closes under the wheels and
 /// carries force; a larger one does not; with the gap closed the rail deflects less than
 /// with the sleepers hanging free.

@@ -12,6 +12,7 @@ Prints one JSON object on stdout (the Rust test `tests/recording.rs` makes the a
 - `series`: for `/plots/midspan/displacement_m`, the first and last rows;
 - `properties`: the recording properties (`/__properties/run`), one value each;
 - `texts`: the text of every static `TextDocument` (the scenario as run, the summary);
+- `labels`: the static labels of every entity that has them (e.g. the faults);
 - `digest`: for every entity, a SHA-256 of its values (temporal rows in time order, then the
   static row), without the recording's own start time: equal digests mean the same recorded
   values.
@@ -53,6 +54,7 @@ def main(path):
         "properties": {},
         "digest": {},
         "texts": {},
+        "labels": {},
     }
     for entity in sorted(str(e) for e in schema.entity_paths()):
         h = hashlib.sha256()
@@ -94,6 +96,8 @@ def main(path):
                 h.update(repr(cells(static, n)[0]).encode())
                 if n.endswith("TextDocument:text"):
                     report["texts"][entity] = "".join(flatten(cells(static, n)[0]))
+                if n.endswith(":labels") and cells(static, n)[0] is not None:
+                    report["labels"][entity] = list(flatten(cells(static, n)[0]))
         report["entities"][entity] = info
         report["digest"][entity] = h.hexdigest()
     # The recording properties (static, under /__properties).
