@@ -227,7 +227,7 @@ impl JointSummary {
                 );
                 s += &match (m.p2_n, m.p2_after_s) {
                     (Some(p), Some(t)) => {
-                        format!("P2 {:.1} kN (+{:.2} ms, T2/8 mean)\n", p / 1e3, t * 1e3)
+                        format!("P2 {:.1} kN (+{:.2} ms, smoothed)\n", p / 1e3, t * 1e3)
                     }
                     _ => "no P2 hump distinct from the P1 ringing\n".into(),
                 };

@@ -574,7 +574,14 @@ impl Live {
             .wheel_offsets
             .iter()
             .enumerate()
-            .map(|(k, o)| format!("wheel {} ({o} m behind the first)", k + 1))
+            // 0-based, as in the scenario (`flats[].wheel`), the summary and the CSV.
+            .map(|(k, o)| {
+                if k == 0 {
+                    "wheel 0 (leading)".to_string()
+                } else {
+                    format!("wheel {k} ({o} m behind wheel 0)")
+                }
+            })
             .collect();
         let wheel_colours: Vec<Color> = (0..self.wheels)
             .map(|k| colour(colours::SERIES[k % colours::SERIES.len()]))
@@ -763,7 +770,7 @@ impl Live {
             for f in &v.flats {
                 labels.push(format!(
                     "flat on wheel {}: {:.0} mm, {:.2} mm deep",
-                    f.wheel + 1,
+                    f.wheel,
                     f.flat.length() * 1e3,
                     f.flat.depth() * 1e3
                 ));
