@@ -34,7 +34,7 @@ use crate::fem::assembly::TrackSystem;
 use crate::model::irregularity::DippedJoint;
 use crate::solver::effective::FactorError;
 use crate::solver::harmonic::{point_receptance, C64};
-use crate::units::{Damping, Force, Mass, Stiffness, Q};
+use crate::units::{Angle, Damping, Force, Mass, Speed, Stiffness, Q};
 
 /// Why the equivalent track cannot be found.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -171,9 +171,9 @@ pub struct JointCrossing {
     /// Static wheel load `P0`, N.
     pub static_load: Force,
     /// Total joint angle `2 alpha`, rad.
-    pub total_angle: f64,
+    pub total_angle: Angle,
     /// Speed, m/s.
-    pub speed: f64,
+    pub speed: Speed,
     /// Unsprung mass per wheel `Mu`, kg.
     pub unsprung: Mass,
 }
@@ -189,8 +189,8 @@ impl JointCrossing {
         );
         let m = mu + mt;
         self.static_load.value()
-            + self.total_angle
-                * self.speed
+            + self.total_angle.value()
+                * self.speed.value()
                 * (mu / m).sqrt()
                 * (1.0 - std::f64::consts::PI * ct / (4.0 * (kt * m).sqrt()))
                 * (kt * mu).sqrt()
@@ -204,7 +204,7 @@ impl JointCrossing {
             track_mass: mt,
             stiffness: t.stiffness.value(),
             damping: t.damping.value(),
-            initial_velocity: self.total_angle * self.speed * mu / (mu + mt),
+            initial_velocity: self.total_angle.value() * self.speed.value() * mu / (mu + mt),
             static_load: self.static_load.value(),
         }
     }
@@ -401,8 +401,8 @@ pub fn joint_estimates(
         .map(|j| {
             let crossing = JointCrossing {
                 static_load: Q::si(v.model.static_wheel_loads()[0]),
-                total_angle: j.total_angle(),
-                speed: v.speed.value(),
+                total_angle: Q::si(j.total_angle()),
+                speed: v.speed,
                 unsprung: v.model.params.wheel_mass,
             };
             let est = JenkinsEstimate::new(sys, j.position(), &crossing).map_err(|e| e.to_string());
@@ -562,8 +562,8 @@ mod tests {
             };
             let j = JointCrossing {
                 static_load: Q::si(l.static_load),
-                total_angle: 0.02,
-                speed: 10.0,
+                total_angle: Q::si(0.02),
+                speed: Q::si(10.0),
                 unsprung: Q::si(l.unsprung),
             };
             assert_eq!(j.lumped(&eq), l);

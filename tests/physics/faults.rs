@@ -227,8 +227,8 @@ fn p2_against_jenkins(wheel_mass: &str, angle: f64) {
     let eq_hertz = EquivalentTrack::at_wheel(&sys, joint, mu, Some(Q::si(kh))).unwrap();
     let crossing = JointCrossing {
         static_load: Q::si(p0),
-        total_angle: angle,
-        speed,
+        total_angle: Q::si(angle),
+        speed: v.speed,
         unsprung: mu,
     };
     let zeta = eq.damping_ratio(mu);
