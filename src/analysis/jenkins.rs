@@ -24,9 +24,11 @@
 //! **Equivalent parameters** ([`EquivalentTrack::at_wheel`]): the single mass-spring-dashpot
 //! whose dynamic stiffness `Kt - w^2 Mt + i w Ct` equals the track's, `1 / receptance`, in
 //! value and in slope with respect to `w^2` at the coupled frequency `w2`, where the wheel
-//! mass on the track resonates: `Re D(w2) = Mu w2^2`. This matches the residue of the
-//! coupled system's P2 pole, which is what sets the P2 amplitude; it is not a fit to any
-//! time history.
+//! mass on the track resonates: `Re D(w2) = Mu w2^2`. For light damping this matches the
+//! coupled system's P2 pole and its residue, which set the P2 amplitude (to first order in
+//! the damping ratio: the match is of the real part at a real frequency, and `Ct = Im D /
+//! w2`); it is not a fit to any time history. Hanging sleepers enter with their gap open
+//! (no ballast spring), as in the track's constant matrices.
 
 use serde::{Deserialize, Serialize};
 
@@ -48,6 +50,18 @@ pub enum EquivalentError {
     /// No frequency below the search limit satisfies `Re D(w) = Mu w^2`.
     #[error("no wheel-on-track resonance below {0:.0} Hz")]
     NoResonance(f64),
+    /// The track's dynamic stiffness rises with frequency at the wheel-on-track frequency,
+    /// so no positive mass matches it.
+    #[error("the track's dynamic stiffness does not fall with frequency at the wheel-on-track frequency (equivalent mass {0:.0} kg): it is not a mass-spring-dashpot there")]
+    NoMass(f64),
+    /// The wheel on the equivalent track is critically damped or more: there is no P2
+    /// vibration.
+    #[error("the wheel on the equivalent track is overdamped (damping ratio {0:.2} >= 1): no P2 vibration")]
+    Overdamped(f64),
+    /// Jenkins's first-order damping factor `1 - pi zeta / 2` is not positive
+    /// (`zeta >= 2 / pi`): the formula is outside its range.
+    #[error("damping ratio {0:.2} >= 2/pi: Jenkins's first-order damping factor is not positive, the formula is outside its range")]
+    BeyondFormula(f64),
 }
 
 /// The track at one point as a single mass-spring-dashpot near one frequency.
@@ -76,12 +90,24 @@ impl EquivalentTrack {
         unsprung: Mass,
         contact: Option<Stiffness>,
     ) -> Result<EquivalentTrack, EquivalentError> {
-        let mu = unsprung.value();
         let dynamic_stiffness = |w: f64| -> Result<C64, EquivalentError> {
             let r = point_receptance(sys, x, w).ok_or(EquivalentError::OffRail(x))??;
             let r = r + contact.map_or(0.0, |k| 1.0 / k.value());
             Ok(1.0 / r)
         };
+        EquivalentTrack::matching(dynamic_stiffness, unsprung)
+    }
+
+    /// The equivalent track of any dynamic stiffness `D(w)` (N/m, `w` in rad/s) under a
+    /// mass `unsprung`: find `w2` with `Re D(w2) = Mu w2^2` (the first crossing above 0),
+    /// then `Mt = -d Re D / d(w^2)`, `Kt = Re D + w2^2 Mt`, `Ct = Im D / w2` there.
+    /// Errors when there is no crossing below [`MAX_RESONANCE_HZ`] or the result is no
+    /// mass-spring-dashpot (`Mt <= 0`).
+    pub fn matching(
+        dynamic_stiffness: impl Fn(f64) -> Result<C64, EquivalentError>,
+        unsprung: Mass,
+    ) -> Result<EquivalentTrack, EquivalentError> {
+        let mu = unsprung.value();
         // Re D(w) - Mu w^2 is positive at w = 0 (the static stiffness) and changes sign at
         // the resonance: bracket on a geometric grid, then bisect.
         let excess = |w: f64| dynamic_stiffness(w).map(|d| d.re - mu * w * w);
@@ -114,13 +140,17 @@ impl EquivalentTrack {
             }
         }
         let w2 = 0.5 * (lo + hi);
-        // Slope of Re D in w^2 by a central difference (relative step 1e-4: the curvature
-        // error is O(1e-8), the round-off O(1e-12 / 1e-8)).
+        // Slope of Re D in w^2 by a central difference: relative step 1e-4, so the
+        // truncation error is ~1e-8 of the curvature term and the round-off ~1e-16 / 1e-4
+        // = 1e-12 of D, i.e. ~1e-9 relative on Mt for D of the order of w2^2 Mt.
         let h = 1e-4;
         let (wa, wb) = (w2 * (1.0 - h), w2 * (1.0 + h));
         let slope = (dynamic_stiffness(wb)?.re - dynamic_stiffness(wa)?.re) / (wb * wb - wa * wa);
         let d = dynamic_stiffness(w2)?;
         let mt = -slope;
+        if !(mt > 0.0 && mt.is_finite()) {
+            return Err(EquivalentError::NoMass(mt));
+        }
         Ok(EquivalentTrack {
             mass: Q::si(mt),
             stiffness: Q::si(d.re + w2 * w2 * mt),
@@ -329,6 +359,13 @@ impl JenkinsEstimate {
         crossing: &JointCrossing,
     ) -> Result<JenkinsEstimate, EquivalentError> {
         let eq = EquivalentTrack::at_wheel(sys, x, crossing.unsprung, None)?;
+        let zeta = eq.damping_ratio(crossing.unsprung);
+        if zeta.is_nan() || zeta >= 1.0 {
+            return Err(EquivalentError::Overdamped(zeta));
+        }
+        if zeta >= 2.0 / std::f64::consts::PI {
+            return Err(EquivalentError::BeyondFormula(zeta));
+        }
         let lumped = crossing.lumped(&eq);
         Ok(JenkinsEstimate {
             unsprung_mass_kg: crossing.unsprung.value(),
@@ -337,7 +374,7 @@ impl JenkinsEstimate {
             track_mass_kg: eq.mass.value(),
             track_stiffness_n_per_m: eq.stiffness.value(),
             track_damping_n_s_per_m: eq.damping.value(),
-            damping_ratio: eq.damping_ratio(crossing.unsprung),
+            damping_ratio: zeta,
             one_mode_error: eq.one_mode_error(sys, x, crossing.unsprung)?,
             p2_n: crossing.jenkins_p2(&eq),
             wheel_share: lumped.wheel_share(),
@@ -380,8 +417,9 @@ impl JenkinsEstimate {
 }
 
 /// One-mode error up to which Jenkins's lumped model describes the track (see
-/// [`EquivalentTrack::one_mode_error`]; on the track of the Jenkins test it is ~0.08 and the
-/// model's P2 rise is within 4% of the lumped model's).
+/// [`EquivalentTrack::one_mode_error`]). On the track of the Jenkins test it is 0.03-0.08,
+/// and the lumped model's P2 is within 0.2-2.2% of the all-mode frequency-domain solution
+/// ([`kink_response`]); at 0.2 the model departs from the lumped model by 13-19%.
 pub const ONE_MODE_VALID: f64 = 0.1;
 
 /// Jenkins's estimate at every dipped joint of a vehicle run's rail surface, for its
@@ -484,6 +522,57 @@ pub fn p2_search_from(p1: f64, period: f64) -> f64 {
     p1 + KERNEL_SIGMAS * SMOOTHING_SIGMA_PER_PERIOD * period
 }
 
+/// The dynamic wheel-rail force after a kink in the rail surface, solved in the frequency
+/// domain for the track as modelled: the wheel a free mass `unsprung` standing at `x` (m)
+/// on the track's point receptance `a(w)`, through a linear contact spring `contact` in
+/// series. A kink that turns the wheel's vertical velocity relative to the rail by `jump`
+/// (m/s; `2 v tan(alpha)` at a dipped joint of total angle `2 alpha`) gives
+///
+/// `F(w) = Mu jump / (1 - Mu w^2 (a(w) + 1 / k_c))`
+///
+/// (`F(0) = Mu jump`: the impulse is the wheel's change of momentum). `F(t)` at
+/// `t = n dt`, `n < samples`, is the inverse discrete Fourier transform over a period
+/// `period` (s), which the response must have died away within; frequencies go to the
+/// Nyquist limit `pi / dt`. This is the linear, moving-nothing counterpart of a coupled
+/// run: no suspension, no travel of the wheel during the response, the contact
+/// linearised. It holds every track mode, where Jenkins's model holds one.
+#[allow(clippy::too_many_arguments)]
+pub fn kink_response(
+    sys: &TrackSystem,
+    x: f64,
+    unsprung: Mass,
+    contact: Stiffness,
+    jump: f64,
+    dt: f64,
+    period: f64,
+    samples: usize,
+) -> Result<Vec<f64>, EquivalentError> {
+    let mu = unsprung.value();
+    let n = (period / dt).round() as usize;
+    let dw = std::f64::consts::TAU / (n as f64 * dt);
+    let spectrum: Vec<C64> = (0..=n / 2)
+        .map(|k| {
+            let w = k as f64 * dw;
+            let a = point_receptance(sys, x, w).ok_or(EquivalentError::OffRail(x))??;
+            Ok(mu * jump / (1.0 - mu * w * w * (a + 1.0 / contact.value())))
+        })
+        .collect::<Result<_, EquivalentError>>()?;
+    let scale = 1.0 / (n as f64 * dt);
+    Ok((0..samples)
+        .map(|i| {
+            let t = i as f64 * dt;
+            let mut sum = spectrum[0].re;
+            for (k, f) in spectrum.iter().enumerate().skip(1) {
+                // Both halves of the spectrum (conjugate symmetry), the Nyquist term once.
+                let weight = if 2 * k == n { 1.0 } else { 2.0 };
+                let (sn, cs) = (k as f64 * dw * t).sin_cos();
+                sum += weight * (f.re * cs - f.im * sn);
+            }
+            scale * sum
+        })
+        .collect())
+}
+
 /// Standard deviation of the Gaussian smoothing that separates P2 from the P1 ringing, as
 /// a fraction of the P2 period T2: `sigma = T2 / 24` lowers a P2 hump by
 /// `exp(-(2 pi / 24)^2 / 2) = 0.966` and ringing at 8 f2 by `exp(-(16 pi / 24)^2 / 2) =
@@ -583,16 +672,26 @@ mod tests {
         }
     }
 
-    /// The contact force is the wheel's share of the spring force at the undamped peak,
-    /// and the smoothed peak of a sampled history finds the analytic one.
+    /// The contact force is the wheel's inertia force: `P0 - Mu z''`, with `z''` taken here
+    /// by a central difference of the closed-form velocity (an independent route to the
+    /// same force), damped; and the smoothed peak of a sampled history finds the analytic
+    /// one (undamped).
     #[test]
-    fn contact_share_and_smoothed_peak() {
+    fn contact_force_is_the_wheel_inertia_and_smoothed_peak() {
+        let d = lumped(0.1);
+        let h = 1e-7;
+        for k in 1..20 {
+            let t = d.period() * k as f64 / 40.0;
+            let acc = (d.motion(t + h).1 - d.motion(t - h).1) / (2.0 * h);
+            let inertia = d.static_load - d.unsprung * acc;
+            let rise = d.contact_force_peak() - d.static_load;
+            assert!(
+                (d.contact_force_at(t) - inertia).abs() < 1e-6 * rise,
+                "t = {t}"
+            );
+        }
         let l = lumped(0.0);
-        let share = l.wheel_share();
-        assert!((share - 1000.0 / 1300.0).abs() < 1e-15);
-        let spring = l.spring_force_peak() - l.static_load;
         let contact = l.contact_force_peak() - l.static_load;
-        assert!((contact - share * spring).abs() < 1e-9 * spring);
         let dt = 1e-5;
         let f: Vec<f64> = (0..4000)
             .map(|i| l.contact_force_at(i as f64 * dt))
@@ -613,5 +712,56 @@ mod tests {
         assert!((at - t / 4.0).abs() < 2.0 * dt);
         // A search interval that misses the hump has no interior peak.
         assert!(smoothed_peak(&f, dt, sigma, t / 2.0, 0.6 * t).is_none());
+    }
+
+    fn sdof(k: f64, m: f64, c: f64) -> impl Fn(f64) -> Result<C64, EquivalentError> {
+        move |w: f64| Ok(C64::new(k - w * w * m, w * c))
+    }
+
+    /// A dynamic stiffness that is a mass-spring-dashpot is matched exactly, at
+    /// `w2 = sqrt(K / (M + Mu))`.
+    #[test]
+    fn matching_recovers_a_mass_spring_dashpot() {
+        let (k, m, c, mu) = (100e6, 300.0, 80e3, 1000.0);
+        let e = EquivalentTrack::matching(sdof(k, m, c), Q::si(mu)).unwrap();
+        let w2 = (k / (m + mu)).sqrt();
+        assert!((e.mass.value() / m - 1.0).abs() < 1e-6, "{e:?}");
+        assert!((e.stiffness.value() / k - 1.0).abs() < 1e-9, "{e:?}");
+        assert!((e.damping.value() / c - 1.0).abs() < 1e-9, "{e:?}");
+        assert!((e.frequency_hz * std::f64::consts::TAU / w2 - 1.0).abs() < 1e-11);
+    }
+
+    /// The beam on a Winkler foundation, `D = K0 (1 - w^2 / w0^2)^(3/4)` (undamped point
+    /// dynamic stiffness below cut-off): the tangent mass is
+    /// `Mt = 3/4 K0 / w0^2 (1 - w2^2 / w0^2)^(-1/4)`.
+    #[test]
+    fn matching_takes_the_tangent_of_a_curved_dynamic_stiffness() {
+        let (k0, w0, mu) = (120e6, 360.0, 1100.0);
+        let d = move |w: f64| Ok(C64::new(k0 * (1.0 - (w / w0).powi(2)).powf(0.75), 0.0));
+        let e = EquivalentTrack::matching(d, Q::si(mu)).unwrap();
+        let w2 = e.frequency_hz * std::f64::consts::TAU;
+        let r = 1.0 - (w2 / w0).powi(2);
+        assert!((k0 * r.powf(0.75) - mu * w2 * w2).abs() < 1e-6 * k0);
+        let mt = 0.75 * k0 / (w0 * w0) * r.powf(-0.25);
+        assert!(
+            (e.mass.value() / mt - 1.0).abs() < 1e-6,
+            "{} vs {mt}",
+            e.mass.value()
+        );
+    }
+
+    /// A dynamic stiffness that rises with frequency has no positive mass; one that never
+    /// meets `Mu w^2` has no resonance.
+    #[test]
+    fn matching_refuses_what_is_no_mass_spring_dashpot() {
+        let rising = |w: f64| Ok(C64::new(100e6 + 200.0 * w * w, 0.0));
+        assert!(matches!(
+            EquivalentTrack::matching(rising, Q::si(1000.0)),
+            Err(EquivalentError::NoMass(_))
+        ));
+        assert!(matches!(
+            EquivalentTrack::matching(rising, Q::si(100.0)),
+            Err(EquivalentError::NoResonance(_))
+        ));
     }
 }

@@ -371,10 +371,14 @@ impl Validator<'_> {
             (None, Some(list)) => list
                 .iter()
                 .map(|x| {
-                    let j = (x.value() / spacing).round() - 1.0;
+                    // Sleeper j sits at (j + 1) s. The nearest one, the left one on a tie
+                    // (within 1e-9 of a spacing, as for the mid-track sleeper), clamped to
+                    // the track's sleepers; it must lie within half a spacing.
+                    let eps = 1e-9;
+                    let j = ((x.value() / spacing - 0.5 - eps).ceil() - 1.0)
+                        .clamp(0.0, sleepers as f64 - 1.0);
                     let ok = x.value().is_finite()
-                        && (0.0..sleepers as f64).contains(&j)
-                        && ((j + 1.0) * spacing - x.value()).abs() <= 0.5 * spacing;
+                        && ((j + 1.0) * spacing - x.value()).abs() <= (0.5 + eps) * spacing;
                     if ok {
                         Ok(j as usize)
                     } else {

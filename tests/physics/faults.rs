@@ -141,53 +141,75 @@ fn a_stiffer_zone_deflects_less_as_winkler_theory_predicts() {
     assert!((w(&sys, far) / w(&plain, far) - 1.0).abs() < 1e-6);
 }
 
-/// The P2 force at a dipped joint against Jenkins et al. (1974).
+/// The P2 force at a dipped joint against Jenkins et al. (1974), and against the same
+/// wheel on the same track solved in the frequency domain.
 ///
 /// Jenkins's formula solves a lumped model: the wheel (unsprung mass `Mu`, no suspension
-/// force but its static load) and one track mass `Mt` on `Kt, Ct`, rigid contact. The
-/// track here is chosen so that this model describes it: a stiff pad (1,000 MN/m, so rail
-/// and sleeper move together), a light sleeper (150 kg per rail seat) and a massless
-/// ballast layer (10 kg: the ballast is a spring, as in Jenkins's track); the vehicle's
-/// primary damper is removed and its spring made soft (100 kN/m), so the wheel carries
-/// its static load and nothing else, as Jenkins's wheel does. `Mt, Kt, Ct` come from the
-/// model's own receptance at the wheel-on-track frequency (see
-/// `trackdyn::analysis::jenkins`), not from a fit to the run.
+/// force but its static load) and one track mass `Mt` on `Kt, Ct`. The main track here is
+/// chosen so that this model can describe it (two more, with a resonance near P2, check
+/// the run and the one-mode error where it cannot): a stiff pad (1,000 MN/m, so rail and sleeper
+/// move together), a light sleeper (150 kg per rail seat) and a massless ballast layer
+/// (10 kg: the ballast is a spring, as in Jenkins's track). The vehicle's primary damper
+/// is removed and its spring made soft (100 kN/m), so the wheel carries its static load
+/// and nothing else, as Jenkins's wheel does. `Mt, Kt, Ct` come from the model's own
+/// receptance at the wheel-on-track frequency (see `trackdyn::analysis::jenkins`), not
+/// from a fit to the run.
 ///
-/// The joint's response is taken as the difference between the run over the joint and the
-/// same run on the smooth rail: that removes the force variation of the sleeper passing
-/// (33 Hz at 20 m/s, close to f2 on this track, so ~1-2 kN) and the car's slow motions,
-/// which are there with or without the joint. The ramps are 6 m long so that the entry
-/// kink's response has died away (`e^(-zeta w2 a / v)`, computed) when the wheel reaches
-/// the bottom.
+/// The joint's response in the run is the run over the joint minus the same run on the
+/// smooth rail: that removes the force variation of the sleeper passing (33 Hz at 20 m/s,
+/// close to f2 on this track, so ~1-2 kN) and the car's slow motions. The ramps are 6 m
+/// long, so the entry kink's response has died away (`e^(-zeta w2 a / v)`, computed) when
+/// the wheel reaches the bottom. Every P2 is the rise above the force just before the
+/// joint, read with the same Gaussian smoothing over the same interval.
 ///
-/// Two comparisons, both on the P2 rise above the force just before the joint:
-/// 1. The model against the lumped model solved exactly (same `Mu, Mt, Kt, Ct`, the same
-///    Gaussian smoothing over the same interval to remove the P1 ringing). Budget: the
-///    Hertz spring's compliance (Jenkins's P2 model has rigid contact; its effect is
-///    computed from the lumped model with the linearised Hertz spring in series), the
-///    entry kink's remainder (computed), ringing left after the smoothing (gain 0.11 at
-///    8 f2 on ringing of ~10% of the rise: 1%) and the one-mode representation of a beam
-///    on discrete supports (the largest relative error of the one-mode wheel-on-track
-///    compliance over 0..2 f2, computed from the receptance). Ignoring the track damping
-///    would move P2 by ~pi zeta / 2 ~ 15-19%; taking Jenkins's spring force for the
-///    contact force, by 1 / share - 1 ~ 17-32%.
-/// 2. Jenkins's closed form itself, which gives the track spring force `Kt z` to first
-///    order in damping: the wheel-rail force is the wheel's share `Mu / (Mu + Mt)` of the
-///    spring and damper force. The model's P2 rise must equal `share x (P2_J - P0)` within
-///    the budget of (1) plus the exactly computed difference between the formula and the
-///    lumped model's contact force (the damper term and the `O(zeta^2)` remainder).
+/// 1. **The coupled run against the frequency-domain solution** (`kink_response`: the
+///    wheel as a free mass on the track's point receptance through the linearised Hertz
+///    spring, every track mode, inverse-transformed). The two are independent routes
+///    (time stepping with the contact Newton and superposition, against a harmonic solve
+///    and a Fourier sum); what the frequency-domain solution leaves out bounds their
+///    difference: the wheel's travel along the bay during the hump (~0.1 m, over which the
+///    receptance at f2 changes by < 0.6%), the moving-load effect (`(v / c_crit)^2 ~ 0.3%`),
+///    the Hertz law's curvature (P1 differs by < 1%, P2 by ~0.5%) and the soft suspension
+///    (< 0.1%): ~2% by these estimates, 3% allowed, plus the entry kink's remainder.
+///    Measured: -0.9%, +2.2%, -0.7% on the Jenkins-type track, -1.3% on the other two
+///    (not fully attributed; the sign differs between the wheels). A missing support DOF,
+///    a wrong damping sign or a wrong contact coupling would be off by far more (ignoring
+///    the track damping alone moves P2 by ~pi zeta / 2 ~ 15-19%).
+/// 2. **Jenkins's lumped model against the frequency-domain solution**: the exact error of
+///    the one-mode representation on P2 must lie within the one-mode error the estimate
+///    reports (the largest error of the one-mode wheel-on-track compliance over 0..2 f2),
+///    which is the claim that number makes.
+///
+/// Jenkins's closed form itself is the lumped model's spring force to first order in
+/// damping (unit test in `trackdyn::analysis::jenkins`); the wheel-rail force is the
+/// wheel's share `Mu / (Mu + Mt)` of the spring and damper force, printed below.
 #[test]
 fn dipped_joint_p2_against_jenkins() {
+    let jenkins_type = [
+        "pad.stiffness=1000 MN/m",
+        "sleeper.mass=150 kg",
+        "ballast.mass=10 kg",
+    ];
     // The paper's wheelset (1,100 kg per wheel) and a heavy one (2,000 kg: Mt / Mu halves,
     // the P1 ringing is slower), and a shallow joint (the response must scale).
     for (wheel_mass, angle) in [("1100 kg", 0.01), ("2000 kg", 0.01), ("1100 kg", 0.002)] {
-        p2_against_jenkins(wheel_mass, angle);
+        p2_against_jenkins(wheel_mass, angle, &jenkins_type, true);
     }
+    // Two tracks with a resonance near P2 (the paper's 320 kg sleeper; and its 240 MN/m
+    // pad as well): the run still matches the frequency domain, the lumped model does not,
+    // by less than the one-mode error says.
+    p2_against_jenkins(
+        "1100 kg",
+        0.01,
+        &["pad.stiffness=1000 MN/m", "ballast.mass=10 kg"],
+        false,
+    );
+    p2_against_jenkins("1100 kg", 0.01, &["ballast.mass=10 kg"], false);
 }
 
-fn p2_against_jenkins(wheel_mass: &str, angle: f64) {
+fn p2_against_jenkins(wheel_mass: &str, angle: f64, track: &[&str], one_mode: bool) {
     use trackdyn::analysis::jenkins::{
-        measure, p2_search_from, smoothed_peak, EquivalentTrack, JointCrossing, LumpedJoint,
+        kink_response, measure, p2_search_from, smoothed_peak, EquivalentTrack, JointCrossing,
         ONE_MODE_VALID, SMOOTHING_SIGMA_PER_PERIOD,
     };
     use trackdyn::fem::assembly::TrackSystem;
@@ -198,22 +220,20 @@ fn p2_against_jenkins(wheel_mass: &str, angle: f64) {
         angle * 1e3
     );
     let wheel = format!("train.vehicle.wheel_mass={wheel_mass}");
-    let common = [
-        "pad.stiffness=1000 MN/m",
-        "sleeper.mass=150 kg",
-        "ballast.mass=10 kg",
+    let mut common: Vec<&str> = track.to_vec();
+    common.extend([
         "train.vehicle.primary_damping=0 kN*s/m",
         "train.vehicle.primary_stiffness=100 kN/m",
         wheel.as_str(),
         // The leading wheel starts at 23 m and reaches the joint at 1.355 s.
         "solver.duration=1.42 s",
-    ];
-    let mut with_joint = common.to_vec();
+    ]);
+    let mut with_joint = common.clone();
     with_joint.push(&defect);
     let sc = scenario_file("scenarios/dipped-joint.toml", &with_joint);
     let smooth = scenario_file(
         "scenarios/dipped-joint.toml",
-        &[&common[..], &["track.defects=[]"]].concat(),
+        &[&common[..], &["track.defects=[]"][..]].concat(),
     );
     let trackdyn::model::Loading::Vehicle(v) = &sc.loading else {
         unreachable!()
@@ -222,9 +242,9 @@ fn p2_against_jenkins(wheel_mass: &str, angle: f64) {
     let mu = v.model.params.wheel_mass;
     let p0 = v.model.static_wheel_loads()[0];
     let speed = v.speed.value();
+    let kh = Q::si(v.contact.linearised_at(p0));
     let eq = EquivalentTrack::at_wheel(&sys, joint, mu, None).unwrap();
-    let kh = v.contact.linearised_at(p0);
-    let eq_hertz = EquivalentTrack::at_wheel(&sys, joint, mu, Some(Q::si(kh))).unwrap();
+    let eq_hertz = EquivalentTrack::at_wheel(&sys, joint, mu, Some(kh)).unwrap();
     let crossing = JointCrossing {
         static_load: Q::si(p0),
         total_angle: Q::si(angle),
@@ -243,8 +263,10 @@ fn p2_against_jenkins(wheel_mass: &str, angle: f64) {
     assert_eq!(est.p2_n, crossing.jenkins_p2(&eq));
     assert_eq!(est.period_s, period);
     assert!(summary.joints[0].wheels[0].is_some_and(|m| m.p2_n.is_some()));
-    assert!(
+    // The Jenkins-type track is one the lumped model describes, by its own indicator.
+    assert_eq!(
         est.one_mode_error < ONE_MODE_VALID,
+        one_mode,
         "{}",
         est.one_mode_error
     );
@@ -259,53 +281,74 @@ fn p2_against_jenkins(wheel_mass: &str, angle: f64) {
         .collect();
     let n_before = (period / 8.0 / dt).round() as usize;
     let m = measure(&diff[k0 - n_before..k0], &diff[k0..], dt, period).unwrap();
-    let (before, p2_model) = (m.before_n, m.p2_n.expect("a P2 hump"));
-    // The lumped model's contact force, sampled and smoothed the same way over the same
-    // interval.
+    let rise_model = m.p2_n.expect("a P2 hump") - m.before_n;
+    // The references, sampled and smoothed the same way over the same interval.
     let (from, to) = (p2_search_from(m.p1_after_s, period), 0.5 * period);
-    let lumped_peak = |l: &LumpedJoint| {
-        let f: Vec<f64> = (0..(period / dt) as usize)
-            .map(|i| l.contact_force_at(i as f64 * dt))
-            .collect();
-        smoothed_peak(&f, dt, sigma, from, to).unwrap().1
+    let samples = (period / dt) as usize;
+    let rise = |f: Vec<f64>| smoothed_peak(&f, dt, sigma, from, to).unwrap().1;
+    let lumped_rise = |l: trackdyn::analysis::jenkins::LumpedJoint| {
+        rise(
+            (0..samples)
+                .map(|i| l.contact_force_at(i as f64 * dt) - p0)
+                .collect(),
+        )
     };
-    let p2_lumped = lumped_peak(&lumped);
-    let p2_hertz = lumped_peak(&crossing.lumped(&eq_hertz));
+    let rise_lumped = lumped_rise(crossing.lumped(&eq_hertz));
+    let jump = 2.0 * speed * (0.5 * angle).tan();
+    let rise_freq = rise(kink_response(&sys, joint, mu, kh, jump, dt, 1.0, samples).unwrap());
 
-    let rise_model = p2_model - before;
-    let rise_lumped = p2_lumped - p0;
-    let hertz_effect = ((p2_hertz - p0) / rise_lumped - 1.0).abs();
     let entry = 0.5 * (-zeta * std::f64::consts::TAU * eq.frequency_hz * half_length / speed).exp();
-    let budget = hertz_effect + entry + 0.01 + est.one_mode_error;
+    let tol = 0.03 + entry;
     let share = lumped.wheel_share();
     let rise_jenkins = share * (est.p2_n - p0);
-    let formula_gap = ((lumped.contact_force_peak() - p0) / rise_jenkins - 1.0).abs();
     eprintln!(
-        "Mu = {wheel_mass}, 2 alpha = {} mrad: track at {:.1} Hz as Mt {:.0} kg, Kt {:.1} MN/m, Ct {:.1} kN s/m, zeta {zeta:.3}, share {share:.3}; P2: model rise {:.2} kN at {:.1} ms, lumped {:.2} kN ({:+.2}%, budget {:.2}% = Hertz {:.2}% + entry {:.2}% + ringing 1% + one-mode {:.2}%); Jenkins {:.2} kN, x share {:.2} kN ({:+.2}%, budget {:.2}%)",
+        "{track:?}, Mu = {wheel_mass}, 2 alpha = {} mrad: track at {:.1} Hz as Mt {:.0} kg, Kt {:.1} MN/m, Ct {:.1} kN s/m, zeta {zeta:.3}, share {share:.3}, one-mode error {:.1}%",
         angle * 1e3,
         eq.frequency_hz,
         eq.mass.value(),
         eq.stiffness.value() / 1e6,
         eq.damping.value() / 1e3,
-        rise_model / 1e3,
-        m.p2_after_s.unwrap() * 1e3,
-        rise_lumped / 1e3,
-        100.0 * (rise_model / rise_lumped - 1.0),
-        100.0 * budget,
-        100.0 * hertz_effect,
-        100.0 * entry,
         100.0 * est.one_mode_error,
+    );
+    eprintln!(
+        "  P2 rise: run {:.2} kN, frequency domain {:.2} kN ({:+.2}%, tolerance {:.2}%); lumped (Hertz in series) {:.2} kN ({:+.2}% of the frequency domain); Jenkins {:.2} kN, x share {:.2} kN (run {:+.2}%)",
+        rise_model / 1e3,
+        rise_freq / 1e3,
+        100.0 * (rise_model / rise_freq - 1.0),
+        100.0 * tol,
+        rise_lumped / 1e3,
+        100.0 * (rise_lumped / rise_freq - 1.0),
         (est.p2_n - p0) / 1e3,
         rise_jenkins / 1e3,
         100.0 * (rise_model / rise_jenkins - 1.0),
-        100.0 * (budget + formula_gap)
     );
+    assert!((rise_model / rise_freq - 1.0).abs() <= tol, "{wheel_mass}");
     assert!(
-        (rise_model / rise_lumped - 1.0).abs() <= budget,
+        (rise_lumped / rise_freq - 1.0).abs() <= est.one_mode_error,
         "{wheel_mass}"
     );
-    assert!(
-        (rise_model / rise_jenkins - 1.0).abs() <= budget + formula_gap,
-        "{wheel_mass}"
+}
+
+/// A heavily damped track has no P2 vibration for Jenkins's model: the estimate says why
+/// instead of giving numbers, and the summary stays valid JSON.
+#[test]
+fn an_overdamped_track_has_no_jenkins_estimate() {
+    let sc = scenario_file(
+        "scenarios/dipped-joint.toml",
+        &[
+            "pad.damping=5000 kN*s/m",
+            "ballast.damping=1000 kN*s/m",
+            "subgrade.damping=1000 kN*s/m",
+            "solver.duration=0.05 s",
+        ],
     );
+    let (summary, _) = run(&sc);
+    let j = &summary.joints[0];
+    let why = j.jenkins_unavailable.as_deref().unwrap_or("");
+    eprintln!("{why}");
+    assert!(j.jenkins.is_none() && (why.contains("overdamped") || why.contains("2/pi")));
+    assert!(j.wheels.iter().all(Option::is_none));
+    let text = serde_json::to_string(&summary).unwrap();
+    let back: trackdyn::summary::Summary = serde_json::from_str(&text).unwrap();
+    assert_eq!(back.joints, summary.joints);
 }

@@ -87,7 +87,8 @@ fn receptance_matches_the_steady_state_of_the_time_integration() {
 }
 
 /// Symmetry: the paper track is symmetric about its middle, so points mirrored about it
-/// have the same receptance (to round-off of the two-ended factorisation).
+/// have the same receptance (to round-off of the band factorisation, which runs from the
+/// left end).
 #[test]
 fn receptance_is_symmetric_about_mid_track() {
     let sys = TrackSystem::assemble(&paper(&[]).track);
