@@ -728,7 +728,10 @@ impl Summary {
                     );
                     if let (Some(fx), Some(fn_)) = (w.contact_force_max_n, w.contact_force_min_n) {
                         s += &format!("   force {:.1}..{:.1} kN", fn_ / 1e3, fx / 1e3);
-                        if let Some(x) = w.contact_force_max_at_x_m {
+                        if fx == fn_ {
+                            // A moving load: the first on-track position would be arbitrary.
+                            s += " (constant)";
+                        } else if let Some(x) = w.contact_force_max_at_x_m {
                             s += &format!(" (max at x = {x:.2} m)");
                         }
                     }

@@ -462,7 +462,16 @@ fn faults_are_drawn_and_labelled() {
             "hanging sleeper 20 (gap 0.50 mm)"
         ]
     );
-    assert!(labels("/world/faults/defects")[0].contains("25.00..26.00 m"));
+    // Neighbours share one shown label (theirs would overlap 0.6 m apart).
+    assert_eq!(
+        labels("/world/faults/hanging_sleepers/labels"),
+        ["hanging sleepers 19-20 (gap 0.50 mm)"]
+    );
+    let defect = &labels("/world/faults/defects")[0];
+    assert!(
+        defect.contains("10.0 mrad") && defect.contains("25.00..26.00 m"),
+        "{defect}"
+    );
     // Sleepers at 28.2 .. 35.4 m (indices 46 .. 58).
     assert_eq!(
         labels("/world/faults/support_zones"),

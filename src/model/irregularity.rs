@@ -1473,6 +1473,29 @@ impl Defect {
         };
         (c - half, c + half)
     }
+
+    /// A one-line description with the defect's parameters in mm, mrad and m, for labels.
+    pub fn label(&self) -> String {
+        let (a, b) = self.extent();
+        match self {
+            Defect::DippedJoint(j) => format!(
+                "dipped joint at {:.2} m: {:.1} mrad, {:.2} mm deep ({a:.2}..{b:.2} m)",
+                j.position,
+                j.total_angle() * 1e3,
+                j.depth * 1e3
+            ),
+            Defect::CosineDip(d) => format!(
+                "cosine dip at {:.2} m: {:.2} mm deep ({a:.2}..{b:.2} m)",
+                d.centre,
+                d.depth * 1e3
+            ),
+            Defect::Bump(d) => format!(
+                "bump at {:.2} m: {:.2} mm high ({a:.2}..{b:.2} m)",
+                d.centre,
+                d.height * 1e3
+            ),
+        }
+    }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -117,6 +117,8 @@ pub mod paths {
     pub const FAULT_SURFACE: &str = "world/faults/rail_surface";
     /// Hanging sleepers, marked.
     pub const FAULT_HANGING: &str = "world/faults/hanging_sleepers";
+    /// One shown label per run of neighbouring hanging sleepers.
+    pub const FAULT_HANGING_LABELS: &str = "world/faults/hanging_sleepers/labels";
     /// Isolated rail defects and wheel flats, marked.
     pub const FAULT_DEFECTS: &str = "world/faults/defects";
     /// Support zones (transitions), as slabs under the ballast, labelled with what differs.
@@ -659,7 +661,6 @@ impl Live {
         Ok(())
     }
 
-    /// The recording properties; `complete` and `steps` are rewritten at the end.
     /// The faults, static: rail surface, hanging sleepers, defects.
     fn log_faults(&self, info: &RunInfo) -> RrResult {
         let rec = &self.rec;
@@ -727,6 +728,20 @@ impl Live {
                         format!("hanging sleeper {} (gap {:.2} mm)", x.sleeper, x.gap * 1e3)
                     }),
                 )
+                // Shown once per run of neighbours, below; these appear on hover.
+                .with_show_labels(false),
+            )?;
+            let runs = scene::hanging_runs(h.iter().map(|x| (x.sleeper, x.gap)));
+            rec.log_static(
+                paths::FAULT_HANGING_LABELS,
+                &Points3D::new(runs.iter().map(|r| {
+                    let x = 0.5 * (track.sleeper_x(r.first) + track.sleeper_x(r.last));
+                    // Below the sleepers, clear of the surface and defect labels above the rail.
+                    [x as f32, 0.0, (s.z_sleeper - 0.5) as f32]
+                }))
+                .with_colors([colour(colours::FAULT)])
+                .with_radii([0.05])
+                .with_labels(runs.iter().map(scene::HangingRun::label))
                 .with_show_labels(true),
             )?;
         }
@@ -757,15 +772,9 @@ impl Live {
             let mut labels = Vec::new();
             for d in &v.surface.defects {
                 let (a, b) = d.extent();
-                pts.push([(0.5 * (a + b)) as f32, 0.0, 0.3]);
-                labels.push(
-                    format!("{d:?}")
-                        .split('(')
-                        .next()
-                        .unwrap_or("defect")
-                        .to_string()
-                        + &format!(" {a:.2}..{b:.2} m"),
-                );
+                // 2.5 m above the rail, so the label clears the surface's, centred below it.
+                pts.push([(0.5 * (a + b)) as f32, 0.0, 2.5]);
+                labels.push(d.label());
             }
             for f in &v.flats {
                 labels.push(format!(
@@ -790,6 +799,7 @@ impl Live {
         Ok(())
     }
 
+    /// The recording properties; `complete` and `steps` are rewritten at the end.
     fn log_properties(&self, base: AnyValues, complete: bool, steps: u64) -> RrResult {
         let values = base
             .with_component_from_data(

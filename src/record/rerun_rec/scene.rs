@@ -296,9 +296,66 @@ pub fn nice_step(x: f64) -> f64 {
         .unwrap_or(10.0 * p)
 }
 
+/// A run of hanging sleepers with consecutive indices and one gap, labelled once in the 3-D
+/// view (labels of sleepers 0.6 m apart would overlap).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HangingRun {
+    /// First and last sleeper index of the run, 0-based.
+    pub first: usize,
+    pub last: usize,
+    /// The gap, m.
+    pub gap: f64,
+}
+
+impl HangingRun {
+    /// "hanging sleeper 82 (gap 0.50 mm)" or "hanging sleepers 82-83 (gap 0.50 mm)".
+    pub fn label(&self) -> String {
+        let which = if self.first == self.last {
+            format!("hanging sleeper {}", self.first)
+        } else {
+            format!("hanging sleepers {}-{}", self.first, self.last)
+        };
+        format!("{which} (gap {:.2} mm)", self.gap * 1e3)
+    }
+}
+
+/// Groups `(sleeper index, gap in m)` pairs, in any order, into runs of consecutive indices
+/// with equal gaps, sorted by index.
+pub fn hanging_runs(sleepers: impl IntoIterator<Item = (usize, f64)>) -> Vec<HangingRun> {
+    let mut v: Vec<(usize, f64)> = sleepers.into_iter().collect();
+    v.sort_by_key(|&(i, _)| i);
+    let mut runs: Vec<HangingRun> = Vec::new();
+    for (i, gap) in v {
+        match runs.last_mut() {
+            Some(r) if r.last + 1 == i && r.gap == gap => r.last = i,
+            _ => runs.push(HangingRun {
+                first: i,
+                last: i,
+                gap,
+            }),
+        }
+    }
+    runs
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn hanging_sleepers_group_into_runs_of_consecutive_indices_and_equal_gaps() {
+        let runs = hanging_runs([(83, 5e-4), (82, 5e-4), (90, 5e-4), (84, 1e-3)]);
+        let labels: Vec<String> = runs.iter().map(HangingRun::label).collect();
+        assert_eq!(
+            labels,
+            [
+                "hanging sleepers 82-83 (gap 0.50 mm)",
+                "hanging sleeper 84 (gap 1.00 mm)",
+                "hanging sleeper 90 (gap 0.50 mm)"
+            ]
+        );
+        assert!(hanging_runs([]).is_empty());
+    }
 
     fn paper_like() -> Scene {
         let node_x: Vec<f64> = (0..=167).map(|i| i as f64 * 0.6).collect();
