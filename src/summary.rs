@@ -167,6 +167,10 @@ pub struct VehicleSummary {
     pub influence_solves: u64,
     /// Most contact iterations needed in a step.
     pub contact_iterations_max: usize,
+    /// Where the random or measured irregularity is faded in, `[from, to]` m (none: not
+    /// faded, or no such irregularity).
+    #[serde(default)]
+    pub irregularity_fade_in_m: Option<[f64; 2]>,
 }
 
 /// A hanging sleeper over the run.
@@ -431,6 +435,10 @@ impl PeakTracker {
                 loss_of_contact: Vec::new(),
                 influence_solves: 0,
                 contact_iterations_max: 0,
+                irregularity_fade_in_m: v
+                    .surface
+                    .fade_in
+                    .map(|f| [f.from(), f.from() + f.length()]),
             }),
             hanging: info
                 .scenario
@@ -765,6 +773,11 @@ impl Summary {
                 v.contact_law,
                 v.static_wheel_loads_n.first().copied().unwrap_or(0.0) / 1e3
             );
+            if let Some([a, b]) = v.irregularity_fade_in_m {
+                s += &format!(
+                    "  rail irregularity faded in over {a:.2}..{b:.2} m (the wheels start on a level rail)\n"
+                );
+            }
             for (name, p) in &v.dofs {
                 if name.starts_with("wheel") {
                     continue;

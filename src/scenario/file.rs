@@ -103,6 +103,9 @@ pub struct IrregularityFile {
     /// A measured profile: CSV file (position, irregularity, units in the header), relative to
     /// the scenario file.
     pub file: Option<String>,
+    /// Length over which the profile is faded in from zero, starting at the leading wheel's
+    /// position at t = 0 (0 m: no fade).
+    pub fade_in: Option<Length>,
 }
 
 /// Defect kinds.

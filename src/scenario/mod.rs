@@ -661,9 +661,29 @@ impl Validator<'_> {
             }
             file::TrainModel::Vehicle => {
                 let surface = self.surface(&f.track, track)?;
-                self.vehicle(t, speed, track, f.solver.duration, surface)
+                let mut loading = self.vehicle(t, speed, track, f.solver.duration, surface)?;
+                if let Loading::Vehicle(run) = &mut loading {
+                    run.surface.fade_in = self.fade_in(&f.track, run)?;
+                }
+                Ok(loading)
             }
         }
+    }
+
+    /// The fade-in of a random or measured profile: from the leading wheel's position at
+    /// t = 0 (every wheel starts on a level rail, as the run's initial state assumes) over
+    /// `track.irregularity.fade_in` (default 5 m; 0 m: none).
+    fn fade_in(&self, t: &file::TrackFile, run: &VehicleRun) -> VResult<Option<irr::FadeIn>> {
+        let Some(i) = &t.irregularity else {
+            return Ok(None);
+        };
+        let length = self.non_negative("track.irregularity.fade_in", i.fade_in, Q::si(5.0))?;
+        if length.value() == 0.0 {
+            return Ok(None);
+        }
+        irr::FadeIn::new(Q::si(run.position(0, 0.0)), length)
+            .map(Some)
+            .map_err(|e| self.bad("track.irregularity.fade_in", e.to_string()))
     }
 
     /// The rail surface from `[track.irregularity]` and `[[track.defects]]`.
@@ -786,7 +806,11 @@ impl Validator<'_> {
             .map_err(|e| irr_err(&key("kind"), e))?;
             defects.push(defect);
         }
-        Ok(irr::Profile { base, defects })
+        Ok(irr::Profile {
+            base,
+            fade_in: None,
+            defects,
+        })
     }
 
     fn vehicle(

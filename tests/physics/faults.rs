@@ -85,7 +85,80 @@ fn a_smooth_profile_changes_nothing() {
     ));
     assert_eq!(a.peaks, b.peaks);
     assert_eq!(a.wheels, b.wheels);
-    assert_eq!(a.vehicle, b.vehicle);
+    // The only difference: the summary says where the (zero) profile was faded in.
+    let (va, mut vb) = (a.vehicle.unwrap(), b.vehicle.unwrap());
+    assert_eq!(va.irregularity_fade_in_m, None);
+    assert_eq!(vb.irregularity_fade_in_m, Some([23.0, 28.0]));
+    vb.irregularity_fade_in_m = None;
+    assert_eq!(va, vb);
+}
+
+/// A run on a rough rail starts as it does on the smooth rail, because the profile is faded
+/// in from the leading wheel's start. The run's initial state is static equilibrium with
+/// every wheel at rest vertically. A wheel at speed v on a slope r' would need a vertical
+/// velocity v r', so without the fade the start is an impact. That is checked too, so the
+/// test can fail.
+///
+/// Bound on the faded start: in the first 10 ms the leading wheel enters 0.2 m into the
+/// fade, where the rail it rolls on rises or falls by z = w r. That is slow (v / L = 4 Hz,
+/// far below the wheel-on-track resonance), so the track barely moves and the wheel follows
+/// z. Its force then changes by its inertia, primary spring and damper forces:
+/// `Mu z'' + c1 z' + k1 z`, with `z' = v (w r)'` and `z'' = v^2 (w r)''`. The bound takes
+/// the sum of each term's largest value, times 1.5 for the track's and bogie's own small
+/// motions. The other wheels stand on the level rail and feel the leading one only through
+/// the bogie and the track, which the same bound covers. The measured changes and the bound
+/// are printed.
+#[test]
+fn a_rough_rail_is_faded_in_so_the_run_starts_without_an_impact() {
+    let window = ["solver.duration=10 ms"];
+    let (_, smooth) = run(&scenario_file("scenarios/paper-vehicle.toml", &window));
+    let faded = scenario_file("scenarios/paper-vehicle-fra6.toml", &window);
+    let unfaded = scenario_file(
+        "scenarios/paper-vehicle-fra6.toml",
+        &[window[0], "track.irregularity.fade_in=0 m"],
+    );
+    let trackdyn::model::Loading::Vehicle(v) = &faded.loading else {
+        unreachable!()
+    };
+    let fade = v.surface.fade_in.expect("faded by default");
+    let x0 = v.position(0, 0.0);
+    assert_eq!((fade.from(), fade.length()), (x0, 5.0));
+    // z, z' and z'' over the 0.2 m entered (z'' by central differences of the slope).
+    let h = 1e-4;
+    let (mut z, mut dz, mut ddz) = (0.0f64, 0.0f64, 0.0f64);
+    for i in 0..=2000 {
+        let x = x0 + 1e-4 * i as f64;
+        z = z.max(v.surface.at(x).abs());
+        dz = dz.max(v.surface.slope(x).abs());
+        ddz = ddz.max(((v.surface.slope(x + h) - v.surface.slope(x - h)) / (2.0 * h)).abs());
+    }
+    let (p, speed) = (&v.model.params, v.speed.value());
+    let bound = 1.5
+        * (p.wheel_mass.value() * speed * speed * ddz
+            + p.primary_damping.value() * speed * dz
+            + p.primary_stiffness.value() * z);
+    let largest_difference = |rec: &trackdyn::record::memory::MemoryRecorder| {
+        rec.wheels
+            .iter()
+            .zip(&smooth.wheels)
+            .flat_map(|(a, b)| a.iter().zip(b).map(|(a, b)| (a.force - b.force).abs()))
+            .fold(0.0f64, f64::max)
+    };
+    let (_, with_fade) = run(&faded);
+    let (_, without) = run(&unfaded);
+    let (d_faded, d_unfaded) = (largest_difference(&with_fade), largest_difference(&without));
+    eprintln!(
+        "first 10 ms, largest wheel force change from the smooth-rail run: faded {:.3} kN \
+         (bound {:.3} kN), unfaded {:.3} kN",
+        d_faded / 1e3,
+        bound / 1e3,
+        d_unfaded / 1e3
+    );
+    assert!(d_faded < bound, "{d_faded} N vs {bound} N");
+    assert!(
+        d_unfaded > 10.0 * bound,
+        "{d_unfaded} N: no impact without the fade?"
+    );
 }
 
 /// Rougher track (FRA class 4) shakes the wheels harder than smoother track (class 6), and
