@@ -363,13 +363,17 @@ impl Recorder for RerunRecorder {
             .unwrap_or(0);
         let train_length = offsets.iter().fold(0.0, |m: f64, &o| m.max(o))
             - offsets.get(lead).copied().unwrap_or(0.0);
-        let scene = Scene::new(
+        let mut scene = Scene::new(
             node_x,
             sleeper_x,
             sc.record.magnification,
             expected_depth(info),
             train_length,
         );
+        if let Some(v) = info.vehicle.filter(|v| !v.surface.is_smooth()) {
+            let (_, r) = scene::sample_surface(scene.length, |x| v.surface.at(x));
+            scene = scene.with_surface(r.iter().fold(0.0f64, |m, x| m.max(x.abs())));
+        }
         let rec = RecordingStreamBuilder::new(APP_ID)
             .recording_name(sc.name.clone())
             .save(&temp)
@@ -380,6 +384,13 @@ impl Recorder for RerunRecorder {
         } else {
             sc.record.every_steps(info.dt)
         };
+        let vehicle = info.vehicle.map(|v| {
+            VehicleScene::new(
+                v.model.params.half_bogie_distance.value(),
+                v.model.params.half_wheelbase.value(),
+                scene.surface_magnification,
+            )
+        });
         let live = Live {
             rec,
             temp,
@@ -388,13 +399,7 @@ impl Recorder for RerunRecorder {
             planned_steps: info.steps,
             wheels: info.wheel_offsets.len(),
             lead,
-            vehicle: info.vehicle.map(|v| {
-                VehicleScene::new(
-                    v.model.params.half_bogie_distance.value(),
-                    v.model.params.half_wheelbase.value(),
-                    sc.record.magnification,
-                )
-            }),
+            vehicle,
             vehicle_ref: None,
             block: Block::default(),
         };
@@ -667,15 +672,12 @@ impl Live {
         let s = &self.scene;
         let track = &info.scenario.track;
         if let Some(v) = info.vehicle.filter(|v| !v.surface.is_smooth()) {
-            // Sampled every 5 cm (finer than the shortest default wavelength, 1 m, by 20).
-            let n = (s.length / 0.05).ceil() as usize;
-            let xs: Vec<f64> = (0..=n).map(|i| s.length * i as f64 / n as f64).collect();
-            let r: Vec<f64> = xs.iter().map(|&x| v.surface.at(x)).collect();
+            let (xs, r) = scene::sample_surface(s.length, |x| v.surface.at(x));
             let r_max = r.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-12);
-            // Irregularities are often ten times the deflections: draw them with their own
-            // factor when the deflection factor would take them beyond 1 m (3-D) or beyond
-            // the profile's grid (2-D), and say so in the label.
-            let k3 = s.magnification.min(1.0 / r_max);
+            // Irregularities are often ten times the deflections: drawn with their own factor
+            // when the deflection factor would take them beyond 1 m (3-D, the scene's surface
+            // factor) or beyond the profile's grid (2-D), and labelled so.
+            let k3 = s.surface_magnification;
             let depth = s.profile.depth_mm * 1e-3;
             let k2 = if r_max <= depth { 1.0 } else { depth / r_max };
             rec.log_static(
@@ -911,11 +913,15 @@ impl Live {
                 w0: w_now,
             });
             let mean = |js: &[usize]| js.iter().map(|&j| r.w0[j]).sum::<f64>() / js.len() as f64;
+            // Their motion with the surface's factor (on a rough rail the bodies follow it),
+            // lifted onto the rail as drawn at the first frame.
+            let mb = s.surface_magnification;
             let body = |z: usize, phi: usize, z_rest: f64, w0: f64, x: f64| {
-                let dz = view.q[z] - r.q0[z] + w0;
+                let dz = view.q[z] - r.q0[z];
+                let z_drawn = z_rest - m * s.quantised(w0) - mb * s.quantised(dz);
                 (
-                    Position3D::new(x as f32, 0.0, (z_rest - m * s.quantised(dz)) as f32),
-                    pitch_quaternion(view.q[phi] - r.q0[phi], m),
+                    Position3D::new(x as f32, 0.0, z_drawn as f32),
+                    pitch_quaternion(view.q[phi] - r.q0[phi], mb),
                 )
             };
             b.car.push(body(

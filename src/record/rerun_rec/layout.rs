@@ -25,13 +25,21 @@ use rerun::{AsComponents, RecordingStream, RecordingStreamBuilder};
 use super::paths;
 use super::scene::Scene;
 
-/// Name of the 3-D view: it states the magnification.
-pub fn track_view_name(magnification: f64) -> String {
-    format!(
+/// Name of the 3-D view: it states the magnification, and the rail surface's and vehicle's
+/// where that is smaller.
+pub fn track_view_name(magnification: f64, surface_magnification: f64) -> String {
+    let mut name = format!(
         "Track, deflections x{} (1 mm shows as {} m)",
         fmt_factor(magnification),
         fmt_factor(magnification * 1e-3)
-    )
+    );
+    if surface_magnification < magnification {
+        name += &format!(
+            "; rail surface and vehicle motion x{}",
+            fmt_factor(surface_magnification)
+        );
+    }
+    name
 }
 
 fn fmt_factor(v: f64) -> String {
@@ -123,7 +131,11 @@ fn tree(scene: &Scene, vehicle: bool) -> Node {
     let grid = LineGrid3D::new().with_plane(Plane3D::new([0.0, 0.0, 1.0], -scene.z_ground as f32));
     let track = with_property(
         with_property(
-            view("3D", track_view_name(scene.magnification), paths::WORLD),
+            view(
+                "3D",
+                track_view_name(scene.magnification, scene.surface_magnification),
+                paths::WORLD,
+            ),
             "EyeControls3D",
             eye,
         ),
@@ -433,10 +445,14 @@ mod tests {
     #[test]
     fn the_track_view_states_its_magnification() {
         assert_eq!(
-            track_view_name(500.0),
+            track_view_name(500.0, 500.0),
             "Track, deflections x500 (1 mm shows as 0.5 m)"
         );
-        assert!(track_view_name(2000.0).contains("x2000"));
+        assert!(track_view_name(2000.0, 2000.0).contains("x2000"));
+        assert_eq!(
+            track_view_name(2000.0, 100.0),
+            "Track, deflections x2000 (1 mm shows as 2 m); rail surface and vehicle motion x100"
+        );
     }
 
     #[test]

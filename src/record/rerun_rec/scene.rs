@@ -105,11 +105,38 @@ pub fn pitch_quaternion(phi: f64, magnification: f64) -> [f32; 4] {
     [0.0, s as f32, 0.0, c as f32]
 }
 
+/// Spacing of the samples the rail surface is drawn with, m: a twentieth of the shortest
+/// default wavelength (1 m).
+pub const SURFACE_SAMPLE_M: f64 = 0.05;
+
+/// Positions along a track `length` m long, every [`SURFACE_SAMPLE_M`] or a little less,
+/// and `r` at each.
+pub fn sample_surface(length: f64, r: impl Fn(f64) -> f64) -> (Vec<f64>, Vec<f64>) {
+    let n = (length / SURFACE_SAMPLE_M).ceil().max(1.0) as usize;
+    let xs: Vec<f64> = (0..=n).map(|i| length * i as f64 / n as f64).collect();
+    let rs = xs.iter().map(|&x| r(x)).collect();
+    (xs, rs)
+}
+
+/// The largest value of the 1-2-5 sequence not above `x` (> 0).
+pub fn nice_floor(x: f64) -> f64 {
+    let p = 10f64.powf(x.log10().floor());
+    [5.0, 2.0, 1.0]
+        .into_iter()
+        .map(|m| m * p)
+        .find(|&s| s <= x * (1.0 + 1e-12))
+        .unwrap_or(p)
+}
+
 /// Where everything is drawn.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scene {
     /// Deflection magnification in the 3-D view.
     pub magnification: f64,
+    /// Magnification of the rail surface `r(x)` and of the vehicle bodies' motion in the 3-D
+    /// view: [`Scene::magnification`], or less where a rough rail would be drawn more than
+    /// 1 m deep (see [`Scene::with_surface`]).
+    pub surface_magnification: f64,
     /// Drawn deflections are multiples of this, m.
     pub quantum_m: f64,
     /// Track length, m.
@@ -157,6 +184,17 @@ pub struct GridLine {
 }
 
 impl Scene {
+    /// The scene for a rail surface whose largest `|r|` is `r_max` m. Irregularities are
+    /// often ten times the deflections. Where the deflection magnification would draw the
+    /// surface more than 1 m deep, it and the vehicle bodies riding on it are drawn with the
+    /// next lower 1-2-5 factor that keeps it within 1 m.
+    pub fn with_surface(mut self, r_max: f64) -> Scene {
+        if r_max > 0.0 && self.magnification * r_max > 1.0 {
+            self.surface_magnification = nice_floor(1.0 / r_max);
+        }
+        self
+    }
+
     /// The scene of a track with nodes at `node_x` and sleepers at `sleeper_x`, magnified by
     /// `magnification`; `expected_depth_m` (the static rail deflection under the train, m)
     /// sizes the profile grid; `train_length_m` is the distance between first and last wheel.
@@ -182,6 +220,7 @@ impl Scene {
         let bowl = (-(train_length_m + BOWL_MARGIN_M), BOWL_MARGIN_M);
         Scene {
             magnification,
+            surface_magnification: magnification,
             quantum_m: 10f64.powf((expected_mm * 1e-3 * QUANTUM_OF_DEPTH).log10().floor()),
             length,
             node_x,
@@ -361,6 +400,23 @@ mod tests {
         let node_x: Vec<f64> = (0..=167).map(|i| i as f64 * 0.6).collect();
         let sleeper_x: Vec<f64> = (1..167).map(|i| i as f64 * 0.6).collect();
         Scene::new(node_x, sleeper_x, 500.0, 1.2e-3, 17.0)
+    }
+
+    #[test]
+    fn a_rough_surface_gets_its_own_factor_within_one_metre() {
+        // FRA 6, max |r| = 7.88 mm: x2000 would draw it 15.8 m deep; 1/r = 127 -> x100.
+        let s = paper_like().with_surface(7.88e-3);
+        assert_eq!(s.magnification, 500.0);
+        assert_eq!(s.surface_magnification, 100.0);
+        // Within 1 m at the deflection factor: unchanged.
+        assert_eq!(paper_like().with_surface(1e-3).surface_magnification, 500.0);
+        assert_eq!(paper_like().with_surface(0.0).surface_magnification, 500.0);
+        assert_eq!(nice_floor(127.0), 100.0);
+        assert_eq!(nice_floor(499.0), 200.0);
+        assert_eq!(nice_floor(50.0), 50.0);
+        let (xs, rs) = sample_surface(1.0, |x| 2.0 * x);
+        assert_eq!(xs.len(), 21);
+        assert_eq!((xs[20], rs[20]), (1.0, 2.0));
     }
 
     #[test]
