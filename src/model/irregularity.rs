@@ -1521,8 +1521,8 @@ pub enum ProfileBase {
 /// level, straight rail. That is the state the run starts in: at rest vertically, in static
 /// equilibrium. On an unfaded profile a wheel that moves at speed `v` along a slope `r'`
 /// would need a vertical velocity `v r'` at t = 0. Starting it at rest instead is an impact.
-/// On FRA class 6 at 20 m/s, that start alone changed a wheel force by 14 kN in the first
-/// millisecond.
+/// On FRA class 6 at 20 m/s, that start alone changed a wheel force by 13.8 kN within 2 ms
+/// (`docs/model.md`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FadeIn {
     from: f64,

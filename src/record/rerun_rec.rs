@@ -211,6 +211,8 @@ struct Live {
     rec: RecordingStream,
     temp: PathBuf,
     scene: Scene,
+    /// Vehicle on a rough rail: the surface sampled for drawing, positions and `r`, m.
+    surface: Option<(Vec<f64>, Vec<f64>)>,
     every: u64,
     planned_steps: u64,
     wheels: usize,
@@ -370,8 +372,11 @@ impl Recorder for RerunRecorder {
             expected_depth(info),
             train_length,
         );
-        if let Some(v) = info.vehicle.filter(|v| !v.surface.is_smooth()) {
-            let (_, r) = scene::sample_surface(scene.length, |x| v.surface.at(x));
+        let surface = info
+            .vehicle
+            .filter(|v| !v.surface.is_smooth())
+            .map(|v| scene::sample_surface(scene.length, |x| v.surface.at(x)));
+        if let Some((_, r)) = &surface {
             scene = scene.with_surface(r.iter().fold(0.0f64, |m, x| m.max(x.abs())));
         }
         let rec = RecordingStreamBuilder::new(APP_ID)
@@ -395,6 +400,7 @@ impl Recorder for RerunRecorder {
             rec,
             temp,
             scene,
+            surface,
             every,
             planned_steps: info.steps,
             wheels: info.wheel_offsets.len(),
@@ -671,8 +677,7 @@ impl Live {
         let rec = &self.rec;
         let s = &self.scene;
         let track = &info.scenario.track;
-        if let Some(v) = info.vehicle.filter(|v| !v.surface.is_smooth()) {
-            let (xs, r) = scene::sample_surface(s.length, |x| v.surface.at(x));
+        if let Some((xs, r)) = &self.surface {
             let r_max = r.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-12);
             // Irregularities are often ten times the deflections: drawn with their own factor
             // when the deflection factor would take them beyond 1 m (3-D, the scene's surface
@@ -684,7 +689,7 @@ impl Live {
                 paths::FAULT_SURFACE,
                 &LineStrips3D::new([xs
                     .iter()
-                    .zip(&r)
+                    .zip(r)
                     .map(|(&x, &ri)| [x as f32, 0.0, (-k3 * ri) as f32])
                     .collect::<Vec<_>>()])
                 .with_colors([colour(colours::FAULT)])
@@ -699,7 +704,7 @@ impl Live {
                 paths::PROFILE_SURFACE,
                 &LineStrips2D::new([xs
                     .iter()
-                    .zip(&r)
+                    .zip(r)
                     .map(|(&x, &ri)| [x as f32, s.profile_y(k2 * ri)])
                     .collect::<Vec<_>>()])
                 .with_colors([colour(colours::FAULT)])
