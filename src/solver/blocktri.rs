@@ -174,6 +174,21 @@ impl TwoEndedFactor {
     /// Solve in place; `x` has length `2 n`, node-interleaved.
     pub fn solve_in_place(&self, x: &mut [f64]) {
         let (n, c) = (self.nodes, self.c);
+        let (nodes, _) = x[..2 * n].as_chunks::<2>();
+        let unloaded = |p: &[f64; 2]| p[0].to_bits() == 0 && p[1].to_bits() == 0;
+        let lo = nodes[..c].iter().position(|p| !unloaded(p)).unwrap_or(c);
+        let hi = (c + 1..n)
+            .rev()
+            .find(|&r| !unloaded(&nodes[r]))
+            .unwrap_or(c);
+        self.solve_loaded(x, lo, hi);
+    }
+
+    /// Solve in place a right-hand side that is `+0` at every node before `lo` and after
+    /// `hi` (the loaded nodes, or a wider range), without searching for them: the same
+    /// numbers as [`TwoEndedFactor::solve_in_place`], bit for bit.
+    pub fn solve_loaded(&self, x: &mut [f64], lo: usize, hi: usize) {
+        let (n, c) = (self.nodes, self.c);
         let (x, _) = x[..2 * n].as_chunks_mut::<2>();
         let sub = |b: [f64; 2], t: [f64; 2]| [b[0] - t[0], b[1] - t[1]];
         let (g, h) = (&self.g[..n], &self.h[..n]);
@@ -183,18 +198,14 @@ impl TwoEndedFactor {
         //
         // A chain that starts on zeros stays zero: with `b_i = +0` and `y_{i-1} = +0`,
         // `G_i y_{i-1}` is a zero of either sign and `+0 - (+-0) = +0`, bit for bit. So each
-        // chain starts at the first node from its end whose right-hand side is not `+0` (a
-        // load's response, an influence column: the chains skip the unloaded part of the
-        // track), with the same values everywhere as the full chains give.
-        let unloaded = |p: &[f64; 2]| p[0].to_bits() == 0 && p[1].to_bits() == 0;
+        // chain starts at `lo` or `hi`, the first node from its end whose right-hand side is
+        // not `+0` or one farther out (a load's response, an influence column: the chains
+        // skip the unloaded part of the track), with the same values everywhere as the
+        // full chains give.
         // The left chain runs over l = ls..c from y = x[ls - 1], the right one over
         // r = rs down to c + 1 from y = x[rs + 1].
-        let ls = x[..c].iter().position(|p| !unloaded(p)).unwrap_or(c).max(1);
-        let rs = (c + 1..n)
-            .rev()
-            .find(|&r| !unloaded(&x[r]))
-            .unwrap_or(c)
-            .min(n.saturating_sub(2));
+        let ls = lo.min(c).max(1);
+        let rs = if hi > c { hi } else { c }.min(n.saturating_sub(2));
         let (left, right) = (c.saturating_sub(ls), rs.saturating_sub(c));
         let both = left.min(right);
         let (mut yl, mut yr) = (x[ls - 1], x[(rs + 1).min(n - 1)]);
@@ -364,6 +375,19 @@ mod tests {
                 full_chains(&f, &mut x2);
                 let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
                 assert_eq!(bits(&x1), bits(&x2), "{nodes} nodes, rhs {b:?}");
+                // Told where the loads are, or a wider range, instead of searching.
+                let loaded: Vec<usize> = (0..n).filter(|&i| b[i].to_bits() != 0).collect();
+                let lo = loaded.first().map_or(0, |d| d / 2);
+                let hi = loaded.last().map_or(0, |d| d / 2);
+                for (lo, hi) in [(lo, hi), (lo.saturating_sub(2), (hi + 3).min(f.nodes - 1))] {
+                    let mut x3 = b.clone();
+                    f.solve_loaded(&mut x3, lo, hi);
+                    assert_eq!(
+                        bits(&x3),
+                        bits(&x2),
+                        "{nodes} nodes, {lo}..={hi}, rhs {b:?}"
+                    );
+                }
             }
         }
     }

@@ -122,6 +122,17 @@ impl<T: Scalar, F: RailFactor<T>> TrackFactor<T, F> {
 }
 
 impl EffectiveSolver {
+    /// Solve in place a right-hand side that is `+0` but at the DOFs `dofs` (full layout):
+    /// the response to point loads, the same numbers as [`TrackFactor::solve_in_place`]
+    /// bit for bit ([`Condensed::solve_loaded`]; with the ballast shear coupling, the full
+    /// solve).
+    pub fn solve_loaded(&self, x: &mut [f64], dofs: impl IntoIterator<Item = usize>) {
+        match self {
+            TrackFactor::Local(c) => c.solve_loaded(x, dofs),
+            TrackFactor::Sheared(s) => s.solve_in_place(x),
+        }
+    }
+
     /// Number of negative eigenvalues of the full (uncondensed) matrix (Sylvester's law on
     /// the block elimination).
     pub fn negative_eigenvalues(&self) -> usize {
@@ -217,6 +228,43 @@ impl<T: Scalar, F: RailFactor<T>> Condensed<T, F> {
 }
 
 impl Condensed<f64, TwoEndedFactor> {
+    /// Solve in place a right-hand side that is `+0` but at the DOFs `dofs` (full layout),
+    /// such as [`crate::solver::stepper::add_loads`] builds on zeros. With loads on the rail
+    /// only, no support is condensed: each would add `k_p (0 + 0)`, a zero, to a rail entry
+    /// that is `+0` or not zero (sums of loads are never `-0`), which changes nothing; and
+    /// the rail's chains start at the loaded nodes ([`TwoEndedFactor::solve_loaded`]). A
+    /// load on a support (a hanging sleeper's gap) takes the full solve. The result is that
+    /// of [`Condensed::solve_in_place`], bit for bit (tested).
+    pub fn solve_loaded(&self, x: &mut [f64], dofs: impl IntoIterator<Item = usize>) {
+        let nr = self.nr;
+        let (mut lo, mut hi) = (usize::MAX, 0);
+        for d in dofs {
+            if d >= nr {
+                return self.solve_in_place(x);
+            }
+            (lo, hi) = (lo.min(d / 2), hi.max(d / 2));
+        }
+        if lo > hi {
+            (lo, hi) = (0, 0);
+        }
+        let ns = self.rail_dof.len();
+        for &d in &self.fixed {
+            x[d] = 0.0;
+        }
+        let (rail, sup) = x.split_at_mut(nr);
+        let (sl, bl) = sup.split_at_mut(ns);
+        let (sl, bl) = (&mut sl[..ns], &mut bl[..ns]);
+        let (rail_dof, pad) = (&self.rail_dof[..ns], &self.pad[..ns]);
+        let (i00, i01, i11) = (&self.inv00[..ns], &self.inv01[..ns], &self.inv11[..ns]);
+        self.rail.solve_loaded(rail, lo, hi);
+        for j in 0..ns {
+            let rs = sl[j] + pad[j] * rail[rail_dof[j]];
+            let rb = bl[j];
+            sl[j] = i00[j] * rs + i01[j] * rb;
+            bl[j] = i01[j] * rs + i11[j] * rb;
+        }
+    }
+
     /// Number of negative eigenvalues of the full (uncondensed) matrix, by Sylvester's law
     /// applied to the block elimination (support blocks, then the Schur complement).
     pub fn negative_eigenvalues(&self) -> usize {

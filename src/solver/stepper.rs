@@ -213,7 +213,7 @@ impl TrackStepper {
             xs: vec![0.0; 2 * ns],
             ys: vec![0.0; 2 * ns],
             z: vec![0.0; nr + 2 * ns],
-            work: Vec::new(),
+            work: vec![0.0; nr + 2 * ns],
         })
     }
 
@@ -286,17 +286,16 @@ impl TrackStepper {
     }
 
     /// Add the response to rail loads, `K_eff^-1 F`, to the solved `z` (superposition: the
-    /// contact forces of a coupled vehicle).
+    /// contact forces of a coupled vehicle). The work buffer holds zeros between calls.
     pub fn add_load_response(&mut self, loads: &[RailLoad]) {
-        let mut w = std::mem::take(&mut self.work);
-        w.clear();
-        w.resize(self.z.len(), 0.0);
-        add_loads(&mut w, loads, 1.0);
-        self.solver.solve_in_place(&mut w);
-        for (z, x) in self.z.iter_mut().zip(&w) {
-            *z += x;
+        let w = &mut self.work;
+        add_loads(w, loads, 1.0);
+        self.solver
+            .solve_loaded(w, loads.iter().flat_map(|l| l.dofs));
+        for (z, x) in self.z.iter_mut().zip(w.iter_mut()) {
+            *z += *x;
+            *x = 0.0;
         }
-        self.work = w;
     }
 
     /// The response of `z` to a unit load vector `f` (full layout): `K_eff^-1 f`, in place.
@@ -339,7 +338,60 @@ pub fn add_loads(out: &mut [f64], loads: &[RailLoad], w: f64) {
 
 #[cfg(test)]
 mod tests {
-    use super::{flush_tiny, FLUSH_BELOW};
+    use super::{add_loads, flush_tiny, RailLoad, State, TrackStepper, FLUSH_BELOW};
+    use crate::fem::assembly::TrackSystem;
+    use crate::model::method::Method;
+    use crate::model::track::Track;
+
+    /// The contact loads' response, solved from the loaded nodes without condensing the
+    /// unloaded supports, against the full solve of the same right-hand side added to the
+    /// same `z`, bit for bit, on the paper's track at the time step's matrix (Wilson-theta,
+    /// dt = 0.1 ms) after a free solve: a bogie's wheels, one wheel by each (clamped) end,
+    /// loads on both sides of the middle node, a load on a sleeper and its ballast mass (a
+    /// hanging sleeper's gap), and none. Repeated calls find the work buffer cleared.
+    #[test]
+    fn load_response_is_the_full_solve_bit_for_bit() {
+        let sys = TrackSystem::assemble(&Track::paper());
+        let method = Method::WilsonTheta { theta: 1.4 };
+        let mut stepper = TrackStepper::new(&sys, &method, 1e-4).unwrap();
+        let n = sys.dofs();
+        let at = |x: f64, force: f64| {
+            let (dofs, weights) = sys.mesh.point(x).unwrap();
+            RailLoad {
+                dofs,
+                weights,
+                force,
+            }
+        };
+        stepper.solve_free(&State::at_rest(n), &[at(30.0, 1e5)], &[at(30.005, 1e5)]);
+        let length = sys.mesh.length();
+        let (nr, ns) = (sys.rail_dofs(), sys.supports.len());
+        let gap = RailLoad {
+            dofs: [nr + ns / 3, nr + ns + ns / 3, nr + ns / 3, nr + ns / 3],
+            weights: [-1.0, 1.0, 0.0, 0.0],
+            force: 2e3,
+        };
+        let cases: Vec<Vec<RailLoad>> = vec![
+            [20.0, 22.5, 37.0, 39.5].map(|x| at(x, 8e4)).to_vec(),
+            vec![at(0.01, 5e4), at(length - 0.01, 5e4)],
+            vec![at(length / 2.0 - 1.0, 1e5), at(length / 2.0 + 2.0, 1e5)],
+            vec![at(40.0, 1e5), gap],
+            vec![],
+        ];
+        for loads in &cases {
+            let mut full = stepper.clone();
+            stepper.add_load_response(loads);
+            let mut w = vec![0.0; n];
+            add_loads(&mut w, loads, 1.0);
+            full.influence(&mut w);
+            for (z, x) in full.z.iter_mut().zip(&w) {
+                *z += x;
+            }
+            let bits = |z: &[f64]| z.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&stepper.z), bits(&full.z), "{} loads", loads.len());
+            assert!(stepper.work.iter().all(|w| w.to_bits() == 0));
+        }
+    }
 
     /// Values below the threshold, subnormals among them, become zero; the threshold itself,
     /// ordinary values, infinities and NaN pass unchanged (the divergence check must still
