@@ -37,11 +37,10 @@ pub struct PeakTracker {
 struct Tracking {
     /// The summary's fixed part (identity, run and track facts), filled at the start.
     head: Summary,
-    /// Rail, sleeper and ballast DOF counts, to reduce the envelopes to layers.
+    /// Rail and sleeper DOF counts, to take the layers' peaks.
     layout: (usize, usize),
-    env_u: Vec<f64>,
-    env_v: Vec<f64>,
-    env_a: Vec<f64>,
+    /// Each layer's largest |u|, |v|, |a| so far.
+    layers: LayerPeaks,
     midspan: [Peaks; 3],
     midspan_x: f64,
     by_nearest: Vec<[Peaks; 3]>,
@@ -165,15 +164,12 @@ fn head(info: &RunInfo) -> Summary {
 impl Tracking {
     fn new(info: &RunInfo) -> Tracking {
         let layout: &TrackLayout = info.layout;
-        let n = layout.dofs();
         let len = layout.length_m();
         let track = &info.scenario.track;
         Tracking {
             head: head(info),
             layout: (layout.rail_dofs(), layout.sleepers()),
-            env_u: vec![0.0; n],
-            env_v: vec![0.0; n],
-            env_a: vec![0.0; n],
+            layers: LayerPeaks::default(),
             midspan: [Peaks::default(); 3],
             midspan_x: track.sleeper_x(info.midspan_sleeper),
             by_nearest: vec![[Peaks::default(); 3]; info.wheel_offsets.len()],
@@ -299,9 +295,7 @@ impl Tracking {
             v.influence_solves = f.solver.influence_solves;
             v.contact_iterations_max = v.contact_iterations_max.max(f.solver.contact_iterations);
         }
-        envelope(&mut self.env_u, f.u);
-        envelope(&mut self.env_v, f.v);
-        envelope(&mut self.env_a, f.a);
+        self.observe_layers(f);
         for (p, k) in self.midspan.iter_mut().zip(&f.midspan) {
             p.observe(k);
         }
@@ -353,27 +347,50 @@ impl Tracking {
     }
 
     /// Reduce the envelopes to layer peaks.
-    fn layer_peaks(&self) -> LayerPeaks {
+    /// The layers' largest |u|, |v|, |a| in this frame taken into the running peaks: the
+    /// rail's displacement DOFs (every other rail DOF), the sleepers', the ballast masses'.
+    fn observe_layers(&mut self, f: &Frame) {
         let (nr, ns) = self.layout;
-        let layer = |range: std::ops::Range<usize>, stride: usize| Peaks {
-            displacement_m: self.env_u[range.clone()]
-                .iter()
-                .step_by(stride)
-                .fold(0.0f64, |a, &b| a.max(b)),
-            velocity_m_per_s: self.env_v[range.clone()]
-                .iter()
-                .step_by(stride)
-                .fold(0.0f64, |a, &b| a.max(b)),
-            acceleration_m_per_s2: self.env_a[range]
-                .iter()
-                .step_by(stride)
-                .fold(0.0f64, |a, &b| a.max(b)),
-        };
-        LayerPeaks {
-            rail: layer(0..nr, 2),
-            sleeper: layer(nr..nr + ns, 1),
-            ballast: layer(nr + ns..nr + 2 * ns, 1),
+        let l = &mut self.layers;
+        for (x, peak) in [
+            (
+                f.u,
+                [
+                    &mut l.rail.displacement_m,
+                    &mut l.sleeper.displacement_m,
+                    &mut l.ballast.displacement_m,
+                ],
+            ),
+            (
+                f.v,
+                [
+                    &mut l.rail.velocity_m_per_s,
+                    &mut l.sleeper.velocity_m_per_s,
+                    &mut l.ballast.velocity_m_per_s,
+                ],
+            ),
+            (
+                f.a,
+                [
+                    &mut l.rail.acceleration_m_per_s2,
+                    &mut l.sleeper.acceleration_m_per_s2,
+                    &mut l.ballast.acceleration_m_per_s2,
+                ],
+            ),
+        ] {
+            let [rail, sleeper, ballast] = peak;
+            for (p, now) in [
+                (rail, largest_abs_even(&x[..nr])),
+                (sleeper, largest_abs(&x[nr..nr + ns])),
+                (ballast, largest_abs(&x[nr + ns..nr + 2 * ns])),
+            ] {
+                *p = larger(*p, now);
+            }
         }
+    }
+
+    fn layer_peaks(&self) -> LayerPeaks {
+        self.layers
     }
 
     fn summary(&self) -> Summary {
@@ -432,11 +449,83 @@ impl Tracking {
     }
 }
 
-/// `env = max(env, |x|)` elementwise, written as a compare-and-select so that it
-/// vectorises (NaN never reaches here: the stepper stops on a non-finite state).
-fn envelope(env: &mut [f64], x: &[f64]) {
-    for (e, x) in env.iter_mut().zip(x) {
-        let a = x.abs();
-        *e = if a > *e { a } else { *e };
+/// The larger of two magnitudes, as a compare-and-select (NaN never reaches here: the
+/// stepper stops on a non-finite state). Magnitudes have no signed zeros, so the largest of
+/// a set is the same number in any order of comparison.
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
+/// `max |x_i|` (0 for none), over four independent running maxima so that the compares do
+/// not wait for each other.
+fn largest_abs(x: &[f64]) -> f64 {
+    let mut m = [0.0f64; 4];
+    let (chunks, rest) = x.as_chunks::<4>();
+    for c in chunks {
+        for k in 0..4 {
+            m[k] = larger(m[k], c[k].abs());
+        }
+    }
+    for v in rest {
+        m[0] = larger(m[0], v.abs());
+    }
+    larger(larger(m[0], m[1]), larger(m[2], m[3]))
+}
+
+/// `max |x_i|` over the even entries `x_0, x_2, ...` (the rail's displacements among its
+/// interleaved displacements and rotations; `x` has even length).
+fn largest_abs_even(x: &[f64]) -> f64 {
+    let mut m = [0.0f64; 2];
+    let (chunks, rest) = x.as_chunks::<4>();
+    for c in chunks {
+        m[0] = larger(m[0], c[0].abs());
+        m[1] = larger(m[1], c[2].abs());
+    }
+    if let Some(v) = rest.first() {
+        m[0] = larger(m[0], v.abs());
+    }
+    larger(m[0], m[1])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{largest_abs, largest_abs_even};
+
+    /// The unrolled maxima against a plain fold, for every length from 0 to 13 (the
+    /// unrolled loops' remainders), with the largest magnitude in every position, negative
+    /// and positive, and with negative zeros: the same number, bit for bit.
+    #[test]
+    fn largest_magnitudes_are_those_of_a_plain_fold() {
+        for n in 0..14 {
+            for peak in 0..n.max(1) {
+                for sign in [1.0, -1.0] {
+                    let x: Vec<f64> = (0..n)
+                        .map(|i| {
+                            if i == peak {
+                                sign * 7.5
+                            } else if i % 3 == 0 {
+                                -0.0
+                            } else {
+                                (i as f64 * 0.9).sin()
+                            }
+                        })
+                        .collect();
+                    let fold = |it: &mut dyn Iterator<Item = &f64>| {
+                        it.fold(0.0f64, |a, &b| a.max(b.abs()))
+                    };
+                    let all = fold(&mut x.iter());
+                    assert_eq!(largest_abs(&x).to_bits(), all.to_bits(), "{x:?}");
+                    if n % 2 == 0 {
+                        let even = fold(&mut x.iter().step_by(2));
+                        assert_eq!(largest_abs_even(&x).to_bits(), even.to_bits(), "{x:?}");
+                    }
+                }
+            }
+        }
     }
 }
