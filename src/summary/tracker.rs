@@ -346,7 +346,6 @@ impl Tracking {
         }
     }
 
-    /// Reduce the envelopes to layer peaks.
     /// The layers' largest |u|, |v|, |a| in this frame taken into the running peaks: the
     /// rail's displacement DOFs (every other rail DOF), the sleepers', the ballast masses'.
     fn observe_layers(&mut self, f: &Frame) {
@@ -389,6 +388,7 @@ impl Tracking {
         }
     }
 
+    /// The layers' peaks so far.
     fn layer_peaks(&self) -> LayerPeaks {
         self.layers
     }
