@@ -200,6 +200,13 @@ impl<T: Scalar, F: RailFactor<T>> Condensed<T, F> {
     /// Solve in place: `x` holds the right-hand side on entry (full layout) and the solution
     /// on exit. Fixed rail DOFs' right-hand side entries are ignored (set to zero).
     pub fn solve_in_place(&self, x: &mut [T]) {
+        self.solve_with(x, true, |rail| self.rail.solve_in_place(rail));
+    }
+
+    /// The solve's three parts: condense the supports' right-hand side onto the rail (when
+    /// `condense`; skipped only where it would add zeros), solve the rail with
+    /// `rail_solve`, recover the sleepers and ballast masses.
+    fn solve_with(&self, x: &mut [T], condense: bool, rail_solve: impl FnOnce(&mut [T])) {
         let nr = self.nr;
         let ns = self.rail_dof.len();
         for &d in &self.fixed {
@@ -211,12 +218,14 @@ impl<T: Scalar, F: RailFactor<T>> Condensed<T, F> {
         let (sl, bl) = (&mut sl[..ns], &mut bl[..ns]);
         let (rail_dof, pad) = (&self.rail_dof[..ns], &self.pad[..ns]);
         let (i00, i01, i11) = (&self.inv00[..ns], &self.inv01[..ns], &self.inv11[..ns]);
-        // Condense: b_r += k_p * (K_ss^-1 b_s)_0 (the coupling block is -k_p).
-        for j in 0..ns {
-            let y0 = i00[j] * sl[j] + i01[j] * bl[j];
-            rail[rail_dof[j]] += pad[j] * y0;
+        if condense {
+            // Condense: b_r += k_p * (K_ss^-1 b_s)_0 (the coupling block is -k_p).
+            for j in 0..ns {
+                let y0 = i00[j] * sl[j] + i01[j] * bl[j];
+                rail[rail_dof[j]] += pad[j] * y0;
+            }
         }
-        self.rail.solve_in_place(rail);
+        rail_solve(rail);
         // Recover: (s, b) = K_ss^-1 (b_s + k_p w, b_b).
         for j in 0..ns {
             let rs = sl[j] + pad[j] * rail[rail_dof[j]];
@@ -247,22 +256,7 @@ impl Condensed<f64, TwoEndedFactor> {
         if lo > hi {
             (lo, hi) = (0, 0);
         }
-        let ns = self.rail_dof.len();
-        for &d in &self.fixed {
-            x[d] = 0.0;
-        }
-        let (rail, sup) = x.split_at_mut(nr);
-        let (sl, bl) = sup.split_at_mut(ns);
-        let (sl, bl) = (&mut sl[..ns], &mut bl[..ns]);
-        let (rail_dof, pad) = (&self.rail_dof[..ns], &self.pad[..ns]);
-        let (i00, i01, i11) = (&self.inv00[..ns], &self.inv01[..ns], &self.inv11[..ns]);
-        self.rail.solve_loaded(rail, lo, hi);
-        for j in 0..ns {
-            let rs = sl[j] + pad[j] * rail[rail_dof[j]];
-            let rb = bl[j];
-            sl[j] = i00[j] * rs + i01[j] * rb;
-            bl[j] = i01[j] * rs + i11[j] * rb;
-        }
+        self.solve_with(x, false, |rail| self.rail.solve_loaded(rail, lo, hi));
     }
 
     /// Number of negative eigenvalues of the full (uncondensed) matrix, by Sylvester's law
