@@ -2,13 +2,16 @@
 //! default recording, in-process, side by side (alternating, best of a few repetitions;
 //! target: the recorded run at most 1.10x the unrecorded one). Prints the times, their
 //! ratio, the file size, and the peak resident set size of each run (`VmHWM`, reset before
-//! each run through `/proc/self/clear_refs`), whose difference is the recording's memory.
+//! each run through `/proc/self/clear_refs`), whose difference is the recording's memory,
+//! and how long the recording's `finish` takes after the time loop (the writer catching up,
+//! the summary, the file's footer, the commit).
 //!
 //! `cargo bench --bench recording` (release).
 
 use std::path::Path;
 use std::time::Instant;
 
+use trackdyn::observe::{Frame, Recorder, RunInfo, Summary};
 use trackdyn::record::rerun_rec::StandaloneRecording;
 use trackdyn::record::Fanout;
 use trackdyn::scenario::Scenario;
@@ -39,6 +42,33 @@ fn cpu_s() -> f64 {
         .unwrap_or(f64::NAN)
 }
 
+/// An observer that notes when the run's `finish` reaches it: placed before the recording,
+/// it marks the end of the time loop and the summary.
+#[derive(Default)]
+struct FinishMark(Option<Instant>);
+
+impl Recorder for FinishMark {
+    fn start(&mut self, _: &RunInfo) -> trackdyn::Result<()> {
+        Ok(())
+    }
+    fn frame(&mut self, _: &Frame) -> trackdyn::Result<()> {
+        Ok(())
+    }
+    fn finish(&mut self, _: &Summary) -> trackdyn::Result<()> {
+        self.0 = Some(Instant::now());
+        Ok(())
+    }
+}
+
+/// `values`, each as `show` writes it, separated by spaces.
+fn listed(values: &[f64], show: impl Fn(f64) -> String) -> String {
+    values
+        .iter()
+        .map(|&v| show(v))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 /// Peak resident set size since the last reset, MB.
 fn peak_mb() -> f64 {
     common::peak_rss_kb().map_or(f64::NAN, |kb| kb as f64 / 1024.0)
@@ -55,6 +85,7 @@ fn main() {
     let mut bare = f64::INFINITY;
     let mut recorded = f64::INFINITY;
     let mut ratios = Vec::new();
+    let mut tails = Vec::new();
     let (mut bare_peak, mut rec_peak) = (0.0f64, 0.0f64);
     let (mut bare_cpu, mut rec_cpu) = (0.0, 0.0);
     let resets = reset_peak();
@@ -74,9 +105,18 @@ fn main() {
         let c = cpu_s();
         let t = Instant::now();
         let mut rec = StandaloneRecording::create(&out, false).expect("staged recording");
-        run_prepared(&prepared, &mut rec, Control::default()).expect("run with recording");
+        let mut mark = FinishMark::default();
+        run_prepared(
+            &prepared,
+            &mut Fanout(vec![&mut mark, &mut rec]),
+            Control::default(),
+        )
+        .expect("run with recording");
         drop(rec);
         let r = t.elapsed().as_secs_f64();
+        if let Some(m) = mark.0 {
+            tails.push(m.elapsed().as_secs_f64() * 1e3);
+        }
         rec_cpu += cpu_s() - c;
         rec_peak = rec_peak.max(peak_mb());
         bare = bare.min(b);
@@ -92,13 +132,14 @@ fn main() {
         "  with recording     {recorded:8.3} s  ({:.2}x; target <= 1.10x)",
         recorded / bare
     );
+    tails.sort_by(f64::total_cmp);
     println!(
         "  pair ratios        {}",
-        ratios
-            .iter()
-            .map(|r| format!("{r:.2}x"))
-            .collect::<Vec<_>>()
-            .join(" ")
+        listed(&ratios, |r| format!("{r:.2}x"))
+    );
+    println!(
+        "  after the loop     {} ms (the recording's finish: the writer catching up, footer, commit)",
+        listed(&tails, |t| format!("{t:.1}"))
     );
     let n = REPEATS as f64;
     println!(

@@ -12,11 +12,11 @@
 //!   the layout (blueprint).
 //!
 //! The time loop only copies: each frame's numbers go into a raw block of plain vectors
-//! (`capture`), handed every [`BLOCK_STEPS`] steps (or [`BLOCK_BYTES`]) to
-//! the writer thread through a bounded channel (`sink`). That thread turns blocks into
-//! columns, one chunk per entity and block (`blocks`), and encodes, compresses and writes
-//! them: the recording's work runs beside the run, on a second core when there is one, and
-//! memory stays bounded (a slow disk slows the run).
+//! (`capture`), handed every [`BLOCK_STEPS`] steps (or [`BLOCK_BYTES`]; fewer toward the
+//! planned end, [`block_steps`]) to the writer thread through a bounded channel (`sink`).
+//! That thread turns blocks into columns, one chunk per entity and block (`blocks`), and
+//! encodes, compresses and writes them: the recording's work runs beside the run, on a
+//! second core when there is one, and memory stays bounded (a slow disk slows the run).
 //!
 //! The file is written through a handle the caller staged (a temporary file beside the
 //! target, created exclusively; [`crate::output::Outputs`]), by the SDK's encoder in a writer
@@ -59,11 +59,11 @@ use crate::observe::{Frame, Recorder, RunInfo};
 use crate::output::Outputs;
 use crate::summary::Summary;
 use blocks::Columns;
-use capture::Capture;
+use capture::{BlockContent, BlockShape, Capture};
 use scene::{Scene, VehicleScene};
 use sink::{BlockSender, HandleSink};
 
-pub use capture::{BLOCK_BYTES, BLOCK_STEPS};
+pub use capture::{block_steps, BLOCK_BYTES, BLOCK_STEPS, SMALL_BLOCK_STEPS};
 pub use layout::track_view_name;
 pub use title::{kilonewtons, run_title};
 
@@ -224,7 +224,25 @@ impl Recorder for RerunRecorder {
         if let Some((_, r)) = &surface {
             scene = scene.with_surface(r.iter().fold(0.0f64, |m, x| m.max(x.abs())));
         }
-        let (sink, blocks, write_error) = HandleSink::new(file).map_err(|e| self.err(e))?;
+        let every = if self.every_step {
+            1
+        } else {
+            sc.record.every_steps(info.dt)
+        };
+        let shape = BlockShape::new(
+            BlockContent {
+                wheels: info.wheel_offsets.len(),
+                vehicle: info.vehicle.is_some(),
+                cars: info.vehicle.map_or(0, |v| v.cars.len()),
+                probes: info.design.probes.len(),
+                nodes: info.layout.node_x_m.len(),
+                sleepers: info.layout.sleeper_xs().len(),
+            },
+            every,
+            sc.design.every,
+        );
+        let (sink, blocks, write_error) =
+            HandleSink::with_blocks(file, shape).map_err(|e| self.err(e))?;
         let rec = RecordingStreamBuilder::new(APP_ID)
             .recording_name(title::run_title(
                 &sc.name,
@@ -279,11 +297,6 @@ impl Recorder for RerunRecorder {
             },
         )
         .map_err(|e| self.err(e))?;
-        let every = if self.every_step {
-            1
-        } else {
-            sc.record.every_steps(info.dt)
-        };
         let vehicle = info.vehicle.map(|v| {
             v.cars
                 .iter()
@@ -346,7 +359,7 @@ impl Recorder for RerunRecorder {
             return Ok(());
         };
         live.capture.push(f);
-        if live.capture.block.is_full() {
+        if live.capture.block_full() {
             live.send_block();
         }
         Ok(())

@@ -28,7 +28,7 @@ use rerun::sink::{LogSink, SinkFlushError};
 use rerun::{SerializedComponentColumn, StoreId, TimeColumn};
 
 use super::blocks::{ChunkOut, Columns};
-use super::capture::RawBlock;
+use super::capture::{BlockShape, RawBlock};
 use super::RrResult;
 
 /// Messages in flight to the writer thread at most: with raw blocks of at most
@@ -102,8 +102,28 @@ impl BlockSender {
 }
 
 impl HandleSink {
-    /// Start encoding into `file` (compressed, as the SDK writes files).
+    /// Start encoding into `file` (compressed, as the SDK writes files), for messages only.
     pub fn new(file: File) -> std::io::Result<(HandleSink, BlockSender, FailureSlot)> {
+        Self::start(file, None)
+    }
+
+    /// [`Self::new`], for raw blocks of `shape` too: the writer first makes a block of that
+    /// shape ready for the recorder ([`RawBlock::prepare`]), to be filled after the small
+    /// first block ([`super::capture::block_steps`]), and makes every block it hands back
+    /// ready again: the first when it comes back, and by then the second is being filled,
+    /// so the time loop finds a ready block at every hand-over while the writer keeps up.
+    pub fn with_blocks(
+        file: File,
+        shape: BlockShape,
+    ) -> std::io::Result<(HandleSink, BlockSender, FailureSlot)> {
+        Self::start(file, Some(shape))
+    }
+
+    fn start(
+        file: File,
+        shape: Option<BlockShape>,
+    ) -> std::io::Result<(HandleSink, BlockSender, FailureSlot)> {
+        let disk = file.try_clone()?;
         let writer = BufWriter::with_capacity(1 << 20, file);
         let encoder = Encoder::new_eager(
             CrateVersion::LOCAL,
@@ -119,7 +139,14 @@ impl HandleSink {
             .name("rrd_writer".into())
             .spawn({
                 let error = Arc::clone(&error);
-                move || write_all(encoder, rx, spare_tx, &error)
+                move || {
+                    if let Some(shape) = &shape {
+                        let mut block = RawBlock::default();
+                        block.prepare(shape);
+                        let _ = spare_tx.try_send(block);
+                    }
+                    write_all(encoder, &disk, shape.as_ref(), rx, spare_tx, &error)
+                }
             })?;
         Ok((
             HandleSink {
@@ -165,8 +192,15 @@ impl ChunkOut for Direct<'_> {
     }
 }
 
+/// Write what arrives on `rx` until `Finish`, then the footer. `disk` is the encoder's file
+/// (another handle to it): after each block the file is synced, beside the run, so that
+/// the commit's sync at the end finds little left to write (measured on the paper scenario:
+/// 3 to 5 ms left against 9 to 12 ms). A file that cannot be synced (a device, a FIFO) is
+/// not an error here; the commit's sync decides.
 fn write_all(
     mut encoder: Encoder<BufWriter<File>>,
+    disk: &File,
+    shape: Option<&BlockShape>,
     rx: Receiver<Command>,
     spare: SyncSender<RawBlock>,
     error: &Mutex<Option<WriteFailure>>,
@@ -201,8 +235,16 @@ fn write_all(
                     });
                     return;
                 }
-                block.clear();
+                match shape {
+                    Some(shape) => block.prepare(shape),
+                    None => block.clear(),
+                }
                 let _ = spare.try_send(*block);
+                if let Err(e) = encoder.flush_blocking() {
+                    fail(WriteFailure::Flush(e));
+                    return;
+                }
+                let _ = disk.sync_data();
             }
             Command::Finish => break,
             Command::Flush(done) => {
