@@ -34,8 +34,8 @@ pub fn block_steps(first: u64, planned: u64) -> usize {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct BlockContent {
     pub wheels: usize,
-    /// Vehicle mode: contact forces per step, the cars' DOFs and positions per frame.
-    pub vehicle: bool,
+    /// Cars of a vehicle run (none for moving loads): with them, contact forces per step and
+    /// the cars' DOFs and positions per frame.
     pub cars: usize,
     pub probes: usize,
     /// Rail nodes and sleepers of the track.
@@ -54,6 +54,13 @@ pub struct BlockShape {
     pub design_frames: usize,
 }
 
+impl BlockContent {
+    /// Vehicle mode (a vehicle run has at least one car).
+    fn vehicle(&self) -> bool {
+        self.cars > 0
+    }
+}
+
 impl BlockShape {
     /// The shape of a full block of a run whose steps and frames hold `content`, sampling
     /// the spatial state every `every` steps and the design fields every `design_every`
@@ -63,11 +70,11 @@ impl BlockShape {
         let c = &content;
         let f = std::mem::size_of::<f64>();
         let per_step =
-            (2 + 3 * c.wheels + usize::from(c.vehicle) * c.wheels + 9) * f + 6 * c.probes * f;
+            (2 + 3 * c.wheels + usize::from(c.vehicle()) * c.wheels + 9) * f + 6 * c.probes * f;
         let per_frame = 2 * f
             + (c.nodes + 2 * c.sleepers) * f
             + c.wheels * std::mem::size_of::<WheelSample>()
-            + usize::from(c.vehicle) * c.cars * (crate::model::vehicle::dof::N + 1) * f;
+            + c.cars * (crate::model::vehicle::dof::N + 1) * f;
         let per_design_frame = 5 * c.nodes * f
             + c.wheels * std::mem::size_of::<Option<f64>>()
             + std::mem::size_of::<usize>();
@@ -280,6 +287,7 @@ impl Capture {
     }
 }
 
+/// The greatest common divisor of `a` and `b` (Euclid).
 fn gcd(a: usize, b: usize) -> usize {
     if b == 0 {
         a
@@ -306,7 +314,7 @@ impl RawBlock {
     pub fn prepare(&mut self, shape: &BlockShape) {
         let c = &shape.content;
         let (n, fr, df, nw) = (shape.steps, shape.frames, shape.design_frames, c.wheels);
-        let vehicle = usize::from(c.vehicle);
+        let vehicle = usize::from(c.vehicle());
         ready(&mut self.steps, n, 0);
         ready(&mut self.frame_steps, fr, 0);
         ready(&mut self.design_frames, df, 0);
@@ -326,9 +334,9 @@ impl RawBlock {
             (&mut self.track_w, fr * (c.nodes + 2 * c.sleepers)),
             (
                 &mut self.vehicle_q,
-                vehicle * fr * c.cars * crate::model::vehicle::dof::N,
+                fr * c.cars * crate::model::vehicle::dof::N,
             ),
-            (&mut self.car_x, vehicle * fr * c.cars),
+            (&mut self.car_x, fr * c.cars),
             (&mut self.design_fields, df * 5 * c.nodes),
         ] {
             ready(v, len, 0.0);
@@ -423,7 +431,7 @@ mod tests {
             for v in [&mut b.wheel_u, &mut b.wheel_v, &mut b.wheel_a] {
                 v.extend(std::iter::repeat_n(0.0, c.wheels));
             }
-            if c.vehicle {
+            if c.vehicle() {
                 b.contact.extend(std::iter::repeat_n(0.0, c.wheels));
             }
             for v in [&mut b.mid_u, &mut b.mid_v, &mut b.mid_a] {
@@ -437,8 +445,11 @@ mod tests {
                     .extend(std::iter::repeat_n(0.0, c.nodes + 2 * c.sleepers));
                 b.frame_wheels
                     .extend(std::iter::repeat_n(WheelSample::off_track(0.0), c.wheels));
-                if c.vehicle {
-                    b.vehicle_q.extend(std::iter::repeat_n(0.0, 10 * c.cars));
+                if c.vehicle() {
+                    b.vehicle_q.extend(std::iter::repeat_n(
+                        0.0,
+                        crate::model::vehicle::dof::N * c.cars,
+                    ));
                     b.car_x.extend(std::iter::repeat_n(0.0, c.cars));
                 }
                 if step.is_multiple_of(design_every) {
@@ -466,7 +477,6 @@ mod tests {
     fn a_prepared_block_has_room_for_a_full_block() {
         let paper = BlockContent {
             wheels: 4,
-            vehicle: false,
             cars: 0,
             probes: 0,
             nodes: 168,
@@ -474,7 +484,6 @@ mod tests {
         };
         let train = BlockContent {
             wheels: 32,
-            vehicle: true,
             cars: 8,
             probes: 2,
             ..paper

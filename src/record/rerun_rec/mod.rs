@@ -232,11 +232,10 @@ impl Recorder for RerunRecorder {
         let shape = BlockShape::new(
             BlockContent {
                 wheels: info.wheel_offsets.len(),
-                vehicle: info.vehicle.is_some(),
                 cars: info.vehicle.map_or(0, |v| v.cars.len()),
                 probes: info.design.probes.len(),
-                nodes: info.layout.node_x_m.len(),
-                sleepers: info.layout.sleeper_xs().len(),
+                nodes: scene.node_x.len(),
+                sleepers: scene.sleeper_x.len(),
             },
             every,
             sc.design.every,
