@@ -191,11 +191,9 @@ pub struct Capture {
     /// Spatial state every this many steps, and at the last planned one.
     pub every: u64,
     pub planned_steps: u64,
-    /// Vehicle mode (contact forces and bodies are copied).
-    pub vehicle: bool,
-    /// Rail nodes and sleepers of the track.
-    pub nodes: usize,
-    pub sleepers: usize,
+    /// What each step and frame holds (the block shape's content): in vehicle mode the
+    /// contact forces and the bodies are copied too.
+    pub content: BlockContent,
     pub block: RawBlock,
 }
 
@@ -215,7 +213,7 @@ impl Capture {
             b.wheel_v.push(v);
             b.wheel_a.push(a);
         }
-        if self.vehicle {
+        if self.content.vehicle() {
             b.contact.extend(
                 f.wheels
                     .iter()
@@ -244,7 +242,7 @@ impl Capture {
 
     fn push_spatial(&mut self, f: &Frame) {
         let b = &mut self.block;
-        let (nodes, ns) = (self.nodes, self.sleepers);
+        let (nodes, ns) = (self.content.nodes, self.content.sleepers);
         b.frame_steps.push(f.step as i64);
         b.frame_times.push(f.time);
         // The state layout of `TrackLayout`: rail (w, theta) per node, sleepers, ballast.
@@ -252,7 +250,7 @@ impl Capture {
         b.track_w
             .extend_from_slice(&f.u[2 * nodes..2 * nodes + 2 * ns]);
         b.frame_wheels.extend_from_slice(f.wheels);
-        if let (true, Some(view)) = (self.vehicle, f.vehicle) {
+        if let (true, Some(view)) = (self.content.vehicle(), f.vehicle) {
             b.vehicle_q.extend_from_slice(view.q);
             b.car_x.extend_from_slice(view.car_x);
         }

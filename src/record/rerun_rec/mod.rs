@@ -229,17 +229,14 @@ impl Recorder for RerunRecorder {
         } else {
             sc.record.every_steps(info.dt)
         };
-        let shape = BlockShape::new(
-            BlockContent {
-                wheels: info.wheel_offsets.len(),
-                cars: info.vehicle.map_or(0, |v| v.cars.len()),
-                probes: info.design.probes.len(),
-                nodes: scene.node_x.len(),
-                sleepers: scene.sleeper_x.len(),
-            },
-            every,
-            sc.design.every,
-        );
+        let content = BlockContent {
+            wheels: info.wheel_offsets.len(),
+            cars: info.vehicle.map_or(0, |v| v.cars.len()),
+            probes: info.design.probes.len(),
+            nodes: scene.node_x.len(),
+            sleepers: scene.sleeper_x.len(),
+        };
+        let shape = BlockShape::new(content, every, sc.design.every);
         let (sink, blocks, write_error) =
             HandleSink::with_blocks(file, shape).map_err(|e| self.err(e))?;
         let rec = RecordingStreamBuilder::new(APP_ID)
@@ -312,9 +309,7 @@ impl Recorder for RerunRecorder {
             capture: Capture {
                 every,
                 planned_steps: info.steps,
-                vehicle: vehicle.is_some(),
-                nodes: scene.node_x.len(),
-                sleepers: scene.sleeper_x.len(),
+                content,
                 block: Default::default(),
             },
             blocks,
